@@ -23,7 +23,9 @@ mppi:
   newton_steps: 1
   newton_tol: 0.0
   newton_guess: euler
+  trig: poly           # rollout sin/cos: poly (branch-free polynomials, to rounding level, faster) | xla
   smoothing_window: 1
+  rollout_unroll: 0    # horizon steps per rollout-loop iteration; 0: all (fastest on CPU)
   seed: 0
 
 detector:

@@ -176,7 +176,7 @@ def test_unknown_integrator_lists_valid_names():
 def test_unknown_option_is_explained():
     with pytest.raises(ValueError, match="newton_steps, tol, guess"):
         integrators.get_integrator("variational", iterations=2)
-    with pytest.raises(ValueError, match="none"):
+    with pytest.raises(ValueError, match="valid options: trig, coulomb"):
         integrators.get_integrator("euler", newton_steps=2)
     with pytest.raises(ValueError, match=">= 1"):
         integrators.variational_solve(PARAMS, jnp.zeros(4), jnp.zeros(2), 0.02, newton_steps=0)

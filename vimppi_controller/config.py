@@ -24,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from vimppi_controller.fastmath import TRIG
 from vimppi_controller.detectors import DETECTORS
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
@@ -63,7 +64,11 @@ class MPPIConfig:
         P: terminal weights, scaled by ``terminal_coeff``.
         integrator: rollout integrator name (see ``integrators.INTEGRATORS``).
         newton_steps, newton_tol, newton_guess: variational integrator options.
+        trig: ``poly`` (the rollouts' branch-free polynomial ``sin``/``cos``,
+            accurate to the dtype's rounding and faster on CPU) or ``xla``.
         smoothing_window: moving-average window applied to the update (1: none).
+        rollout_unroll: horizon steps per rollout-loop iteration (0: the whole
+            horizon, fastest on CPU at a few seconds more compile time).
         seed: PRNG seed of the sampling noise.
     """
 
@@ -81,12 +86,18 @@ class MPPIConfig:
     newton_steps: int = 1
     newton_tol: float = 0.0
     newton_guess: str = "euler"
+    trig: str = "poly"
     smoothing_window: int = 1
+    rollout_unroll: int = 0
     seed: int = 0
 
     def __post_init__(self) -> None:
         _positive(self, "samples", "horizon", "mppi_dt", "lambda_", "newton_steps")
         _positive(self, "smoothing_window")
+        if self.rollout_unroll < 0:
+            raise ConfigError(
+                f"mppi.rollout_unroll must be >= 0 (0: the whole horizon), got {self.rollout_unroll}"
+            )
         if not 0.0 <= self.alpha <= 1.0:
             raise ConfigError(f"mppi.alpha must lie in [0, 1], got {self.alpha}")
         for name in ("sigma", "Q", "R", "P"):
@@ -101,6 +112,8 @@ class MPPIConfig:
                 f"mppi.newton_guess must be one of {', '.join(VARIATIONAL_GUESSES)}, "
                 f"got {self.newton_guess!r}"
             )
+        if self.trig not in TRIG:
+            raise ConfigError(f"mppi.trig must be one of {', '.join(TRIG)}, got {self.trig!r}")
 
     @property
     def gamma(self) -> float:
@@ -110,11 +123,12 @@ class MPPIConfig:
     def integrator_options(self) -> dict[str, Any]:
         """Options for ``integrators.get_integrator`` of the chosen integrator."""
         if self.integrator != "variational":
-            return {}
+            return {"trig": self.trig}
         return {
             "newton_steps": self.newton_steps,
             "tol": self.newton_tol,
             "guess": self.newton_guess,
+            "trig": self.trig,
         }
 
 

@@ -58,16 +58,20 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         actuation = np.asarray(self.model_params.actuation)
         actuated = tuple(int(i) for i in np.flatnonzero(actuation))
         m = cfg.mppi
+        options = m.integrator_options()
+        # Coulomb terms are traced only when the model has them (competition model: cf = 0)
+        options["coulomb"] = bool(self.model_params.cf1 != 0.0 or self.model_params.cf2 != 0.0)
         self.planner = Planner(
             samples=m.samples,
             horizon=m.horizon,
             mppi_dt=m.mppi_dt,
             actuated=actuated,
             integrator=m.integrator,
-            integrator_options=m.integrator_options(),
+            integrator_options=options,
             detector=cfg.detector.name,
             warm_start_name=cfg.warm_start.name,
             smoothing_window=m.smoothing_window,
+            rollout_unroll=m.rollout_unroll,
         )
         sigma = np.asarray(m.sigma, dtype=float) * actuation
         inv_sigma2 = np.divide(actuation, sigma**2, out=np.zeros(2), where=sigma > 0)

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
+from vimppi_controller import fastmath
 from vimppi_controller import model as m
 from vimppi_controller.model import ModelParams
 
@@ -52,18 +53,24 @@ Torque = tuple[Any, Any]  # (tau1, tau2)
 ComponentStep = Callable[[ModelParams, State, Torque, float], State]
 
 
-def euler_components(p: ModelParams, s: State, u: Torque, dt: float) -> State:
+def euler_components(
+    p: ModelParams, s: State, u: Torque, dt: float, trig: str = "xla", coulomb: bool = True
+) -> State:
     """Explicit Euler on components: ``x_next = x + dt f(x, u)``."""
     q1, q2, v1, v2 = s
-    a1, a2 = m.acceleration_terms(p, q1, q2, v1, v2, u[0], u[1])
+    xp = fastmath.get_trig(trig)
+    a1, a2 = m.acceleration_terms(p, q1, q2, v1, v2, u[0], u[1], xp, coulomb)
     return q1 + dt * v1, q2 + dt * v2, v1 + dt * a1, v2 + dt * a2
 
 
-def rk4_components(p: ModelParams, s: State, u: Torque, dt: float) -> State:
+def rk4_components(
+    p: ModelParams, s: State, u: Torque, dt: float, trig: str = "xla", coulomb: bool = True
+) -> State:
     """Classic RK4 on components, the torque held over the step."""
+    xp = fastmath.get_trig(trig)
 
     def f(z: State) -> State:
-        return m.xdot_terms(p, z[0], z[1], z[2], z[3], u[0], u[1])
+        return m.xdot_terms(p, z[0], z[1], z[2], z[3], u[0], u[1], xp, coulomb)
 
     k1 = f(s)
     k2 = f(tuple(a + 0.5 * dt * k for a, k in zip(s, k1, strict=True)))
@@ -75,15 +82,18 @@ def rk4_components(p: ModelParams, s: State, u: Torque, dt: float) -> State:
     )
 
 
-def _implicit_velocity(p: ModelParams, s: State, u: Torque, dt: float, coriolis: bool) -> State:
+def _implicit_velocity(
+    p: ModelParams, s: State, u: Torque, dt: float, coriolis: bool, trig: str, coulomb: bool
+) -> State:
     q1, q2, v1, v2 = s
-    m00, m01, m11 = m.mass_terms(p, jnp.cos(q2))
-    f1, f2 = m.generalized_force_terms(p, q1, q2, v1, v2, u[0], u[1])
-    fd1, fd2 = m.friction_derivative_terms(p, v1, v2)
+    xp = fastmath.get_trig(trig)
+    m00, m01, m11 = m.mass_terms(p, xp.cos(q2))
+    f1, f2 = m.generalized_force_terms(p, q1, q2, v1, v2, u[0], u[1], xp, coulomb)
+    fd1, fd2 = m.friction_derivative_terms(p, v1, v2, coulomb)
     # D = d(force)/dv = -dF/dv - d(C v)/dv; A = M - h D
     a00, a01, a10, a11 = m00 + dt * fd1, m01, m01, m11 + dt * fd2
     if coriolis:
-        ks2 = m.coupling(p) * jnp.sin(q2)
+        ks2 = m.coupling(p) * xp.sin(q2)
         # d(C v)/dv = [[-2 k s2 v2, -2 k s2 (v1 + v2)], [2 k s2 v1, 0]]
         a00 = a00 - dt * 2.0 * ks2 * v2
         a01 = a01 - dt * 2.0 * ks2 * (v1 + v2)
@@ -94,22 +104,26 @@ def _implicit_velocity(p: ModelParams, s: State, u: Torque, dt: float, coriolis:
     return q1 + dt * n1, q2 + dt * n2, n1, n2
 
 
-def implicit_components(p: ModelParams, s: State, u: Torque, dt: float) -> State:
+def implicit_components(
+    p: ModelParams, s: State, u: Torque, dt: float, trig: str = "xla", coulomb: bool = True
+) -> State:
     """Velocity-implicit Euler with the friction and Coriolis derivatives."""
-    return _implicit_velocity(p, s, u, dt, coriolis=True)
+    return _implicit_velocity(p, s, u, dt, True, trig, coulomb)
 
 
-def implicitfast_components(p: ModelParams, s: State, u: Torque, dt: float) -> State:
+def implicitfast_components(
+    p: ModelParams, s: State, u: Torque, dt: float, trig: str = "xla", coulomb: bool = True
+) -> State:
     """Velocity-implicit Euler with the friction derivative only."""
-    return _implicit_velocity(p, s, u, dt, coriolis=False)
+    return _implicit_velocity(p, s, u, dt, False, trig, coulomb)
 
 
 def array_step(component_step: ComponentStep) -> Step:
     """Wrap a component step as ``step(params, x (..., 4), u (..., 2), dt) -> (..., 4)``."""
 
-    def step(p: ModelParams, x: Any, u: Any, dt: float) -> Any:
+    def step(p: ModelParams, x: Any, u: Any, dt: float, **options: Any) -> Any:
         q1, q2, v1, v2, u1, u2 = _components(x, u)
-        return _pack(*component_step(p, (q1, q2, v1, v2), (u1, u2), dt))
+        return _pack(*component_step(p, (q1, q2, v1, v2), (u1, u2), dt, **options))
 
     step.__doc__ = component_step.__doc__
     step.__name__ = component_step.__name__.replace("_components", "_step")
@@ -139,7 +153,7 @@ class VariationalResult(NamedTuple):
 
 def _del_residual(
     p: ModelParams, q0: tuple[Any, Any], q1: tuple[Any, Any], p0: tuple[Any, Any],
-    u: tuple[Any, Any], h: float, jacobian: bool,
+    u: tuple[Any, Any], h: float, jacobian: bool, xp: Any = fastmath.JNP, coulomb: bool = True,
 ) -> tuple[Any, ...]:  # fmt: skip
     """Residual ``p0 + D1 Ld(q0, q1) + F-`` and, optionally, its Jacobian in ``q1``.
 
@@ -154,8 +168,8 @@ def _del_residual(
     k = m.coupling(p)
     qm1, qm2 = 0.5 * (q0[0] + q1[0]), 0.5 * (q0[1] + q1[1])
     vm1, vm2 = (q1[0] - q0[0]) / h, (q1[1] - q0[1]) / h
-    s1, c1 = jnp.sin(qm1), jnp.cos(qm1)
-    s2, c2 = jnp.sin(qm2), jnp.cos(qm2)
+    s1, c1 = xp.sincos(qm1)
+    s2, c2 = xp.sincos(qm2)
     m00, m01, m11 = m.mass_terms(p, c2)
     lv1 = m00 * vm1 + m01 * vm2
     lv2 = m01 * vm1 + m11 * vm2
@@ -163,7 +177,7 @@ def _del_residual(
     w = vm1 * vm1 + vm1 * vm2
     lq1 = g1
     lq2 = g2 - k * s2 * w  # 0.5 vm^T dM/dq2 vm + G2
-    fr1, fr2 = m.friction_terms(p, vm1, vm2)
+    fr1, fr2 = m.friction_terms(p, vm1, vm2, xp, coulomb)
     a1, a2 = p.actuation
     side1 = 0.5 * h * (lq1 + a1 * u[0] - fr1)  # h/2 Lq + F+ (= h/2 Lq + F-)
     side2 = 0.5 * h * (lq2 + a2 * u[1] - fr2)
@@ -173,7 +187,7 @@ def _del_residual(
         return r1, r2, side1, side2, lv1, lv2
     # d r / d q1 with dqm/dq1 = 1/2, dvm/dq1 = 1/h.
     dw1, dw2 = 2.0 * vm1 + vm2, vm1
-    fd1, fd2 = m.friction_derivative_terms(p, vm1, vm2)
+    fd1, fd2 = m.friction_derivative_terms(p, vm1, vm2, coulomb)
     # d(h/2 Lq)/dq1 = h/2 (1/2 dLq/dq + 1/h dLq/dv); dG/dq is symmetric with d01 = d11
     j00 = 0.25 * h * d00
     j01 = 0.25 * h * d11
@@ -198,6 +212,8 @@ def variational_components(
     newton_steps: int = 1,
     tol: float = 0.0,
     guess: str = "euler",
+    trig: str = "xla",
+    coulomb: bool = True,
 ) -> tuple[State, Any]:
     """One variational step on components; returns ``(next state, residual)``.
 
@@ -208,19 +224,20 @@ def variational_components(
         raise ValueError(f"newton_steps must be >= 1, got {newton_steps}")
     if guess not in VARIATIONAL_GUESSES:
         raise ValueError(f"unknown guess {guess!r}: choose one of {', '.join(VARIATIONAL_GUESSES)}")
+    xp = fastmath.get_trig(trig)
     q1a, q2a, v1, v2 = s
     q0 = (q1a, q2a)
-    m00, m01, m11 = m.mass_terms(p, jnp.cos(q2a))
+    m00, m01, m11 = m.mass_terms(p, xp.cos(q2a))
     p0 = (m00 * v1 + m01 * v2, m01 * v1 + m11 * v2)
     if guess == "taylor":
-        rhs = m.generalized_force_terms(p, q1a, q2a, v1, v2, u[0], u[1])
+        rhs = m.generalized_force_terms(p, q1a, q2a, v1, v2, u[0], u[1], xp, coulomb)
         acc1, acc2 = m.solve2(m00, m01, m11, *rhs)
         start = (q1a + dt * v1 + 0.5 * dt * dt * acc1, q2a + dt * v2 + 0.5 * dt * dt * acc2)
     else:
         start = (q1a + dt * v1, q2a + dt * v2)
 
     def correct(q: tuple[Any, Any]) -> tuple[Any, Any]:
-        r1, r2, j00, j01, j10, j11 = _del_residual(p, q0, q, p0, u, dt, jacobian=True)
+        r1, r2, j00, j01, j10, j11 = _del_residual(p, q0, q, p0, u, dt, True, xp, coulomb)
         det = j00 * j11 - j01 * j10
         return (
             q[0] - (j11 * r1 - j01 * r2) / det,
@@ -228,7 +245,7 @@ def variational_components(
         )
 
     def residual_norm(q: tuple[Any, Any]) -> Any:
-        r1, r2, *_ = _del_residual(p, q0, q, p0, u, dt, jacobian=False)
+        r1, r2, *_ = _del_residual(p, q0, q, p0, u, dt, False, xp, coulomb)
         return jnp.maximum(jnp.abs(r1), jnp.abs(r2))
 
     q = start
@@ -246,9 +263,9 @@ def variational_components(
     else:
         # a loop, not Python unrolling: unrolled corrections make XLA's compile time explode
         q = jax.lax.fori_loop(0, newton_steps, lambda _, q_c: correct(q_c), q)
-    r1, r2, side1, side2, lv1, lv2 = _del_residual(p, q0, q, p0, u, dt, jacobian=False)
+    r1, r2, side1, side2, lv1, lv2 = _del_residual(p, q0, q, p0, u, dt, False, xp, coulomb)
     # p1 = D2 Ld(q0, q1) + F+ = h/2 Lq + Lv + F+; v1 = M(q1)^-1 p1
-    n00, n01, n11 = m.mass_terms(p, jnp.cos(q[1]))
+    n00, n01, n11 = m.mass_terms(p, xp.cos(q[1]))
     w1, w2 = m.solve2(n00, n01, n11, side1 + lv1, side2 + lv2)
     return (q[0], q[1], w1, w2), jnp.maximum(jnp.abs(r1), jnp.abs(r2))
 
@@ -261,6 +278,8 @@ def variational_solve(
     newton_steps: int = 1,
     tol: float = 0.0,
     guess: str = "euler",
+    trig: str = "xla",
+    coulomb: bool = True,
 ) -> VariationalResult:
     """One variational step on ``x`` ``(..., 4)`` with its final momentum residual.
 
@@ -271,23 +290,18 @@ def variational_solve(
         guess: initial guess of ``q1``: ``"euler"`` (``q0 + h v0``, the paper's)
             or ``"taylor"`` (``q0 + h v0 + h^2/2 a0``, one more acceleration
             evaluation, closer to the solution so one correction goes further).
+        trig, coulomb: as for every integrator (``COMMON_OPTIONS``).
     """
     q1, q2, v1, v2, u1, u2 = _components(x, u)
-    s, res = variational_components(p, (q1, q2, v1, v2), (u1, u2), dt, newton_steps, tol, guess)
+    s, res = variational_components(
+        p, (q1, q2, v1, v2), (u1, u2), dt, newton_steps, tol, guess, trig, coulomb
+    )
     return VariationalResult(_pack(*s), res)
 
 
-def variational_step(
-    p: ModelParams,
-    x: Any,
-    u: Any,
-    dt: float,
-    newton_steps: int = 1,
-    tol: float = 0.0,
-    guess: str = "euler",
-) -> Any:
-    """Variational step: the next state of ``variational_solve``."""
-    return variational_solve(p, x, u, dt, newton_steps, tol, guess).x_next
+def variational_step(p: ModelParams, x: Any, u: Any, dt: float, **options: Any) -> Any:
+    """Variational step: the next state of ``variational_solve`` (same options)."""
+    return variational_solve(p, x, u, dt, **options).x_next
 
 
 def _variational_state(p: ModelParams, s: State, u: Torque, dt: float, **options: Any) -> State:
@@ -311,13 +325,19 @@ COMPONENT_STEPS: dict[str, ComponentStep] = {
     "variational": _variational_state,
 }
 
+#: Options every integrator accepts: ``trig`` (``"xla"``: XLA's ``sin``/``cos``;
+#: ``"poly"``: the branch-free polynomials of ``fastmath``, to rounding level and
+#: much faster on CPU) and ``coulomb`` (``False`` drops the Coulomb friction terms
+#: at trace time, exact when the model's ``cf1 = cf2 = 0``, saving the ``atan``).
+COMMON_OPTIONS: tuple[str, ...] = ("trig", "coulomb")
+
 #: Options each integrator accepts in ``get_integrator(name, **options)``.
 INTEGRATOR_OPTIONS: dict[str, tuple[str, ...]] = {
-    "euler": (),
-    "implicit": (),
-    "implicitfast": (),
-    "rk4": (),
-    "variational": ("newton_steps", "tol", "guess"),
+    "euler": COMMON_OPTIONS,
+    "implicit": COMMON_OPTIONS,
+    "implicitfast": COMMON_OPTIONS,
+    "rk4": COMMON_OPTIONS,
+    "variational": ("newton_steps", "tol", "guess", *COMMON_OPTIONS),
 }
 
 
@@ -336,6 +356,8 @@ def _bind(table: dict[str, Any], name: str, options: dict[str, Any]) -> Any:
     if bad:
         valid = ", ".join(INTEGRATOR_OPTIONS[name]) or "none"
         raise ValueError(f"integrator {name!r} takes no option(s) {bad}; valid options: {valid}")
+    if "trig" in options:
+        fastmath.get_trig(options["trig"])  # an unknown name fails here, not at trace time
     fn = table[name]
     return partial(fn, **options) if options else fn
 

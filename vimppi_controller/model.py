@@ -254,14 +254,26 @@ def gravity_from_trig(
     return -a * s1 - b * s12, -b * s12, -a * c1 - b * c12, -b * c12
 
 
-def friction_terms(p: ModelParams, dq1: Any, dq2: Any, xp: Any = jnp) -> tuple[Any, Any]:
-    """Viscous plus smoothed Coulomb friction ``F(dq) = b dq + cf atan(100 dq)``."""
+def friction_terms(
+    p: ModelParams, dq1: Any, dq2: Any, xp: Any = jnp, coulomb: bool = True
+) -> tuple[Any, Any]:
+    """Viscous plus smoothed Coulomb friction ``F(dq) = b dq + cf atan(100 dq)``.
+
+    ``coulomb=False`` leaves the Coulomb term out at trace time (exact when
+    ``cf1 = cf2 = 0``, as in the competition model), which saves two ``atan``.
+    """
+    if not coulomb:
+        return p.b1 * dq1, p.b2 * dq2
     atan = math.atan if xp is math else xp.arctan
     return p.b1 * dq1 + p.cf1 * atan(100.0 * dq1), p.b2 * dq2 + p.cf2 * atan(100.0 * dq2)
 
 
-def friction_derivative_terms(p: ModelParams, dq1: Any, dq2: Any) -> tuple[Any, Any]:
-    """Diagonal of ``dF/d(dq)``."""
+def friction_derivative_terms(
+    p: ModelParams, dq1: Any, dq2: Any, coulomb: bool = True
+) -> tuple[Any, Any]:
+    """Diagonal of ``dF/d(dq)`` (``coulomb`` as in ``friction_terms``)."""
+    if not coulomb:
+        return p.b1, p.b2
     return (
         p.b1 + p.cf1 * 100.0 / (1.0 + (100.0 * dq1) ** 2),
         p.b2 + p.cf2 * 100.0 / (1.0 + (100.0 * dq2) ** 2),
@@ -275,23 +287,25 @@ def solve2(m00: Any, m01: Any, m11: Any, b0: Any, b1: Any) -> tuple[Any, Any]:
 
 
 def generalized_force_terms(
-    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp
-) -> tuple[Any, Any]:
+    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp,
+    coulomb: bool = True,
+) -> tuple[Any, Any]:  # fmt: skip
     """Right-hand side ``B u + G - C dq - F`` [Nm]."""
     s2 = xp.sin(q2)
     cv1, cv2 = coriolis_force_terms(p, s2, dq1, dq2)
     g1, g2 = gravity_terms(p, q1, q2, xp)
-    f1, f2 = friction_terms(p, dq1, dq2, xp)
+    f1, f2 = friction_terms(p, dq1, dq2, xp, coulomb)
     a1, a2 = p.actuation
     return a1 * u1 + g1 - cv1 - f1, a2 * u2 + g2 - cv2 - f2
 
 
 def acceleration_terms(
-    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp
-) -> tuple[Any, Any]:
+    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp,
+    coulomb: bool = True,
+) -> tuple[Any, Any]:  # fmt: skip
     """Joint accelerations ``ddq = M^-1 (B u + G - C dq - F)`` [rad/s^2]."""
     m00, m01, m11 = mass_terms(p, xp.cos(q2))
-    r1, r2 = generalized_force_terms(p, q1, q2, dq1, dq2, u1, u2, xp)
+    r1, r2 = generalized_force_terms(p, q1, q2, dq1, dq2, u1, u2, xp, coulomb)
     return solve2(m00, m01, m11, r1, r2)
 
 
@@ -313,10 +327,11 @@ def ee_height_terms(p: ModelParams, q1: Any, q2: Any, xp: Any = jnp) -> Any:
 
 
 def xdot_terms(
-    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp
-) -> tuple[Any, Any, Any, Any]:
+    p: ModelParams, q1: Any, q2: Any, dq1: Any, dq2: Any, u1: Any, u2: Any, xp: Any = jnp,
+    coulomb: bool = True,
+) -> tuple[Any, Any, Any, Any]:  # fmt: skip
     """State derivative ``(dq1, dq2, ddq1, ddq2)``."""
-    a1, a2 = acceleration_terms(p, q1, q2, dq1, dq2, u1, u2, xp)
+    a1, a2 = acceleration_terms(p, q1, q2, dq1, dq2, u1, u2, xp, coulomb)
     return dq1, dq2, a1, a2
 
 

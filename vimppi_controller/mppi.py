@@ -126,6 +126,9 @@ class Planner:
         detector: detector name (``detectors.DETECTORS``).
         warm_start_name: warm-start generator name (``warm_start.WARM_STARTS``).
         smoothing_window: moving-average window of the update (1: none).
+        rollout_unroll: horizon steps per iteration of the rollout loop; 0 unrolls
+            the whole horizon (on XLA CPU about 2-3x faster than a loop, whose
+            per-iteration overhead dominates, for a few seconds more compile time).
     """
 
     def __init__(
@@ -140,6 +143,7 @@ class Planner:
         detector: str = "call_gap",
         warm_start_name: str = "zero",
         smoothing_window: int = 1,
+        rollout_unroll: int = 0,
     ) -> None:
         if samples < 1 or horizon < 1:
             raise ValueError(f"samples and horizon must be >= 1, got {samples}, {horizon}")
@@ -150,6 +154,9 @@ class Planner:
         self.mppi_dt = float(mppi_dt)
         self.actuated = tuple(int(i) for i in actuated)
         self.smoothing_window = int(smoothing_window)
+        if rollout_unroll < 0:
+            raise ValueError(f"rollout_unroll must be >= 0 (0: the whole horizon), got {rollout_unroll}")
+        self.unroll = min(int(rollout_unroll), self.horizon) or self.horizon
         options = integrator_options or {}
         self.step: Callable[..., Any] = integrators.get_component_step(integrator, **options)
         # the warm start rolls one state at a time: the array form of the same integrator
@@ -159,6 +166,7 @@ class Planner:
         self.settings = (
             self.samples, self.horizon, self.mppi_dt, self.actuated, integrator,
             tuple(sorted(options.items())), detector, warm_start_name, self.smoothing_window,
+            self.unroll,
         )  # fmt: skip
         # Planners with the same static settings share one compiled step: a
         # leaderboard builds a controller per run and compiles only once.
@@ -198,7 +206,7 @@ class Planner:
             sn = tuple(c.astype(V.dtype) for c in step(model, s, (v[0], v[1]), dt))
             return sn, sn
 
-        _, xs = jax.lax.scan(body, s0, V)
+        _, xs = jax.lax.scan(body, s0, V, unroll=self.unroll)
         return xs
 
     def predict(self, model: ModelParams, x0: Any, U: Any) -> Any:
