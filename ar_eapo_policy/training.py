@@ -40,6 +40,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from ar_eapo_policy.algorithm import AREAPO, AlgorithmConfig, PolicyConfig
 from ar_eapo_policy.env import EnvConfig, make_vec_env
+from vimppi_controller.config import coerce_value
 
 MODEL_FILE = "model.zip"
 VEC_NORMALIZE_FILE = "vec_normalize_env.pkl"
@@ -100,54 +101,6 @@ class TrainConfig:
 _SECTIONS = {"env": EnvConfig, "algorithm": AlgorithmConfig, "policy": PolicyConfig}
 
 
-def _convert(value: Any, hint: Any, where: str) -> Any:
-    """Check/convert one YAML value against a type hint; raise a clear error."""
-    origin = typing.get_origin(hint)
-    args = typing.get_args(hint)
-    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
-        if value is None and type(None) in args:
-            return None
-        inner = [a for a in args if a is not type(None)]
-        return _convert(value, inner[0], where)
-    if hint is bool:
-        if isinstance(value, bool):
-            return value
-        raise ValueError(f"{where} must be true or false, got {value!r}")
-    if hint is int:
-        if isinstance(value, bool):
-            raise ValueError(f"{where} must be an integer, got {value!r}")
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"{where} must be an integer, got {value!r}") from None
-        if not number.is_integer():
-            raise ValueError(f"{where} must be an integer, got {value!r}")
-        return int(number)
-    if hint is float:
-        if isinstance(value, bool):
-            raise ValueError(f"{where} must be a number, got {value!r}")
-        try:
-            return float(value)  # PyYAML reads "1e-3" as a string
-        except (TypeError, ValueError):
-            raise ValueError(f"{where} must be a number, got {value!r}") from None
-    if hint is str:
-        if isinstance(value, str):
-            return value
-        raise ValueError(f"{where} must be a string, got {value!r}")
-    if origin is tuple:
-        if not isinstance(value, (list, tuple)):
-            raise ValueError(f"{where} must be a list, got {value!r}")
-        if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_convert(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
-        if len(value) != len(args):
-            raise ValueError(f"{where} must be a list of {len(args)} values, got {value!r}")
-        return tuple(
-            _convert(v, a, f"{where}[{i}]")
-            for i, (v, a) in enumerate(zip(value, args, strict=True))
-        )
-    return value
-
-
 def _build(cls: type, data: Any, where: str) -> Any:
     if data is None:
         data = {}
@@ -168,7 +121,7 @@ def _build(cls: type, data: Any, where: str) -> Any:
         if name in _SECTIONS and not where:
             kwargs[name] = _build(_SECTIONS[name], value, name)
         else:
-            kwargs[name] = _convert(value, hints[name], full)
+            kwargs[name] = coerce_value(value, hints[name], full)
     try:
         return cls(**kwargs)
     except ValueError as err:

@@ -295,10 +295,13 @@ def test_config_converts_yaml_strings_and_rejects_bad_types(tmp_path):
     cfg = load_config(path)
     assert yaml.safe_load(path.read_text())["algorithm"]["learning_rate"] == "1e-3"
     assert cfg.algorithm.learning_rate == 1e-3 and cfg.total_timesteps == 200_000
-    with pytest.raises(ValueError, match=r"algorithm\.n_steps must be an integer"):
+    with pytest.raises(ValueError, match=r"algorithm\.n_steps: expected an integer"):
         config_from_dict({"algorithm": {"n_steps": 12.5}})
-    with pytest.raises(ValueError, match=r"env\.norm_obs must be true or false"):
+    with pytest.raises(ValueError, match=r"env\.norm_obs: expected true or false"):
         config_from_dict({"env": {"norm_obs": "yes"}})
+    with pytest.raises(ValueError, match=r"policy\.pi\[1\]: expected an integer"):
+        config_from_dict({"policy": {"pi": [64, "wide"]}})
+    assert config_from_dict({"policy": {"pi": [64, "32"]}}).policy.pi == (64, 32)
     with pytest.raises(ValueError, match="batch_size"):
         config_from_dict({"env": {"n_envs": 2}, "algorithm": {"n_steps": 8}})
     with pytest.raises(ValueError, match=r"unknown policy\.activation"):

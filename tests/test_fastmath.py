@@ -39,7 +39,7 @@ def test_sincos_signs_by_quadrant():
 def test_unknown_trig_is_explained():
     with pytest.raises(ValueError, match="choose one of xla, poly"):
         integrators.get_integrator("euler", trig="fast")
-    with pytest.raises(ConfigError, match="mppi.trig must be one of xla, poly"):
+    with pytest.raises(ConfigError, match=r"mppi\.trig must be one of xla, poly"):
         load_config("pendubot", overrides=["trig=fast"])
     with pytest.raises(ConfigError, match="rollout_unroll must be >= 0"):
         load_config("pendubot", overrides=["rollout_unroll=-1"])

@@ -24,8 +24,8 @@ from typing import Any
 
 import yaml
 
-from vimppi_controller.fastmath import TRIG
 from vimppi_controller.detectors import DETECTORS
+from vimppi_controller.fastmath import TRIG
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
 from vimppi_controller.warm_start import WARM_STARTS
@@ -96,7 +96,8 @@ class MPPIConfig:
         _positive(self, "smoothing_window")
         if self.rollout_unroll < 0:
             raise ConfigError(
-                f"mppi.rollout_unroll must be >= 0 (0: the whole horizon), got {self.rollout_unroll}"
+                "mppi.rollout_unroll must be >= 0 (0: the whole horizon), "
+                f"got {self.rollout_unroll}"
             )
         if not 0.0 <= self.alpha <= 1.0:
             raise ConfigError(f"mppi.alpha must lie in [0, 1], got {self.alpha}")
@@ -327,11 +328,17 @@ def _convert_fields(
         raise ConfigError(
             f"unknown key(s) {[prefix + k for k in unknown]}; valid keys here: {valid}"
         )
-    return {k: _coerce(v, hints[k], prefix + _yaml_name(k)) for k, v in raw.items()}
+    return {k: coerce_value(v, hints[k], prefix + _yaml_name(k)) for k, v in raw.items()}
 
 
-def _coerce(value: Any, hint: Any, where: str) -> Any:
-    """Convert a YAML value to the annotated type, or raise a ``ConfigError``."""
+def coerce_value(value: Any, hint: Any, where: str) -> Any:
+    """Convert a YAML value to the type hint ``hint``, or raise a ``ConfigError``.
+
+    Handles ``bool``, ``int``, ``float`` (PyYAML's ``1e-3`` strings included),
+    ``str``, optional types, fixed tuples (a scalar fills a pair), variable
+    tuples ``tuple[X, ...]`` and ``dict[str, X]``; ``where`` names the key in
+    the message. Shared by the VIMPPI and the AR-EAPO training configs.
+    """
     origin = typing.get_origin(hint)
     args = typing.get_args(hint)
     if origin in (typing.Union, types.UnionType):
@@ -342,21 +349,25 @@ def _coerce(value: Any, hint: Any, where: str) -> Any:
             if arg is type(None):
                 continue
             try:
-                return _coerce(value, arg, where)
+                return coerce_value(value, arg, where)
             except ConfigError as err:
                 errors.append(str(err))
         raise ConfigError(errors[-1] if errors else f"{where}: invalid value {value!r}")
+    if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        return tuple(coerce_value(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
     if origin is tuple:
         n = len(args)
         if isinstance(value, int | float | str) and not isinstance(value, bool) and n == 2:
             value = [value, value]  # a scalar means "the same for both joints"
         if not isinstance(value, list | tuple) or len(value) != n:
             raise ConfigError(f"{where}: expected a list of {n} numbers, got {value!r}")
-        return tuple(_coerce(v, args[0], where) for v in value)
+        return tuple(coerce_value(v, args[0], where) for v in value)
     if origin is dict:
         if not isinstance(value, Mapping):
             raise ConfigError(f"{where}: expected a mapping, got {value!r}")
-        return {str(k): _coerce(v, args[1], f"{where}.{k}") for k, v in value.items()}
+        return {str(k): coerce_value(v, args[1], f"{where}.{k}") for k, v in value.items()}
     if hint is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{where}: expected true or false, got {value!r}")

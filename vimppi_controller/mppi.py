@@ -155,7 +155,9 @@ class Planner:
         self.actuated = tuple(int(i) for i in actuated)
         self.smoothing_window = int(smoothing_window)
         if rollout_unroll < 0:
-            raise ValueError(f"rollout_unroll must be >= 0 (0: the whole horizon), got {rollout_unroll}")
+            raise ValueError(
+                f"rollout_unroll must be >= 0 (0: the whole horizon), got {rollout_unroll}"
+            )
         self.unroll = min(int(rollout_unroll), self.horizon) or self.horizon
         options = integrator_options or {}
         self.step: Callable[..., Any] = integrators.get_component_step(integrator, **options)
