@@ -25,13 +25,24 @@ the machine was.
 ``--profile`` (on with ``--all``) breaks one call (``--profile-samples`` x
 ``--horizon``, ``--profile-integrator``) into jitted pieces of the ``Planner``
 (noise sampling, rollout, cost, weighting/update, the rest of the jitted step,
-Python/dispatch), and tries, in this script only, alternatives that the library
-could adopt: other noise generators (``rbg`` keys, Box-Muller, antithetic
-samples, a pre-drawn bank), other rollout forms (an unrolled scan, sample
-chunks, branch-free polynomial ``sin``/``cos``/``arctan`` substituted at trace
-time), and XLA/JAX environment settings (``XLA_FLAGS``,
-``JAX_DEFAULT_PRNG_IMPL``), each in a child process of this script since they
-must be set before JAX starts. ``--no-env`` skips the child processes.
+Python/dispatch) and compares, on the same inputs:
+
+* rollout forms built from the library's own options
+  (``integrators.get_component_step(integrator, trig=..., coulomb=..., **the
+  config's other options)`` rolled out with ``lax.scan(..., unroll=...)``): the
+  planner as configured, the library's form before the speed-up (``trig="xla"``,
+  ``coulomb=True``, ``unroll=1``), each option changed alone from that form,
+  sample chunks (``lax.map``, not a library option), and explicit Euler in the
+  old and the current form;
+* transcendental functions: XLA's ``sin``/``cos``, the library's polynomial
+  ``fastmath.sincos`` and NumPy's; XLA's ``arctan`` (the library's, used only
+  where the model has Coulomb friction) against ``poly_arctan``, a polynomial
+  tried in this script only;
+* alternatives the library does not have: other noise generators (``rbg`` keys,
+  Box-Muller, antithetic samples, a pre-drawn bank) and XLA/JAX environment
+  settings (``XLA_FLAGS``, ``JAX_DEFAULT_PRNG_IMPL``), each in a child process of
+  this script since they must be set before JAX starts. ``--no-env`` skips the
+  child processes.
 
 ``--json`` prints one JSON object on the last line: the first requested row's
 ``samples``, ``horizon``, ``integrator``, ``median_ms``, ``p99_ms``, ``hz`` at
@@ -46,7 +57,6 @@ within one run.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import datetime as dt_
 import json
 import math
@@ -68,7 +78,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from vimppi_controller import costs, integrators
+from vimppi_controller import costs, fastmath, integrators
 from vimppi_controller.controller import VIMPPIController, build_vimppi
 from vimppi_controller.harness.trajectory import read_csv
 from vimppi_controller.machine import cpu_model
@@ -514,42 +524,116 @@ def make_rollout(
     return chunked
 
 
-# -- branch-free transcendentals, substituted at trace time (experiment only) --------
-
-#: pi / 2 in three parts (Cody-Waite); the first two have few bits, so ``k * part``
-#: is exact in float32 for the angles a rollout meets (|x| up to a few thousand rad).
-_PIO2 = (np.float32(1.5703125), np.float32(4.837512969970703e-4), np.float32(7.549789954891882e-8))
+def compiled(fn: Callable[..., Any], *args: Any) -> Callable[..., Any]:
+    """``jax.jit(fn)`` compiled for ``args``."""
+    return jax.jit(fn).lower(*args).compile()
 
 
-def _quadrant(x: Any) -> tuple[Any, Any]:
-    k = jnp.round(x * (2.0 / math.pi))
-    r = ((x - k * _PIO2[0]) - k * _PIO2[1]) - k * _PIO2[2]
-    return k.astype(jnp.int32) & 3, r
+# -- rollout forms from the library's options ----------------------------------------
+
+#: The library's rollout before the speed-up: XLA ``sin``/``cos``, the Coulomb
+#: friction terms traced, one horizon step per ``lax.scan`` iteration.
+OLD_FORM: dict[str, Any] = {"trig": "xla", "coulomb": True, "unroll": 1}
 
 
-def _sincos_poly(r: Any) -> tuple[Any, Any]:
-    r2 = r * r
-    s = r + r * r2 * (-1.6666654611e-1 + r2 * (8.3321608736e-3 + r2 * -1.9515295891e-4))
-    c = 1.0 - 0.5 * r2 + r2 * r2 * (4.166664568e-2 + r2 * (-1.388731625e-3 + r2 * 2.443315711e-5))
-    return s, c
+def planner_integrator(planner: Planner) -> tuple[str, dict[str, Any]]:
+    """The integrator name and options (``trig``, ``coulomb`` included) the planner was built with.
+
+    Read from ``Planner.settings`` (name at index 4, sorted option items at
+    index 5), i.e. what the controller actually passed, ``coulomb`` included.
+    """
+    return planner.settings[4], dict(planner.settings[5])
 
 
-def poly_sin(x: Any) -> Any:
-    """``sin`` by Cody-Waite reduction to [-pi/4, pi/4] and a polynomial (float32 accuracy)."""
-    q, r = _quadrant(x)
-    s, c = _sincos_poly(r)
-    return jnp.where(q == 0, s, jnp.where(q == 1, c, jnp.where(q == 2, -s, -c)))
+def configured_form(planner: Planner) -> dict[str, Any]:
+    """``trig``, ``coulomb`` and ``unroll`` of the planner's rollout (the options' defaults
+    where the planner was built without them)."""
+    _, options = planner_integrator(planner)
+    return {
+        "trig": options.get("trig", "xla"),
+        "coulomb": bool(options.get("coulomb", True)),
+        "unroll": planner.unroll,
+    }
 
 
-def poly_cos(x: Any) -> Any:
-    """``cos``, as ``poly_sin``."""
-    q, r = _quadrant(x)
-    s, c = _sincos_poly(r)
-    return jnp.where(q == 0, c, jnp.where(q == 1, -s, jnp.where(q == 2, -c, s)))
+def form_text(trig: str, coulomb: bool, unroll: int | bool) -> str:
+    """The options of a rollout form as Markdown code."""
+    return f'`trig="{trig}"`, `coulomb={coulomb}`, `unroll={unroll}`'
+
+
+def rollout_forms(planner: Planner, model: Any) -> dict[str, tuple[str, Callable[..., Any]]]:
+    """Rollout forms to compare: name -> (description, ``f(model, x0, V) -> 4 x (H, K)``).
+
+    ``current`` is ``Planner._rollout``; the others are ``make_rollout`` of
+    ``integrators.get_component_step`` with the planner's own options except
+    ``trig``, ``coulomb`` and ``unroll``: ``old`` is the library before the
+    speed-up (``OLD_FORM``), ``old_poly``, ``old_no_coulomb`` (only where the
+    model's cf1 = cf2 = 0, where it is exact) and ``old_unrolled`` change one
+    option of it, ``chunk_N`` rolls the configured form out in sample chunks,
+    ``euler_old``/``euler_current`` are explicit Euler in the old and the
+    configured form (absent when the planner's integrator is Euler).
+    """
+    integ, options = planner_integrator(planner)
+    fixed = {k: v for k, v in options.items() if k not in integrators.COMMON_OPTIONS}
+    now = configured_form(planner)
+    horizon, samples, dt = planner.horizon, planner.samples, planner.mppi_dt
+
+    def form(
+        name: str, trig: str, coulomb: bool, unroll: int | bool, chunk: int | None = None
+    ) -> Callable[..., Any]:
+        own = fixed if name == integ else {}
+        step = integrators.get_component_step(name, **own, trig=trig, coulomb=coulomb)
+        return make_rollout(step, dt, unroll=unroll, chunk=chunk)
+
+    old = OLD_FORM
+    forms: dict[str, tuple[str, Callable[..., Any]]] = {
+        "current": (f"`Planner._rollout` as configured ({form_text(**now)})", planner._rollout),
+        "old": (
+            "XLA sin/cos, Coulomb term traced, scan loop (the library before the speed-up: "
+            f"{form_text(**old)})",
+            form(integ, **old),
+        ),
+        "old_poly": (
+            'the old form with only polynomial sin/cos (`trig="poly"`)',
+            form(integ, **{**old, "trig": "poly"}),
+        ),
+    }
+    cf = np.asarray([model.cf1, model.cf2], dtype=float)
+    if np.all(cf == 0.0):
+        forms["old_no_coulomb"] = (
+            "the old form with only the Coulomb term dropped (`coulomb=False`; exact: the model's "
+            "cf1 = cf2 = 0)",
+            form(integ, **{**old, "coulomb": False}),
+        )
+    forms["old_unrolled"] = (
+        f"the old form with only the horizon unrolled (`unroll={horizon}`)",
+        form(integ, **{**old, "unroll": horizon}),
+    )
+    for chunk in (512, 1024):
+        if samples > chunk and samples % chunk == 0:
+            forms[f"chunk_{chunk}"] = (
+                f"as configured, samples in chunks of {chunk} (`lax.map`; not a library option)",
+                form(integ, **now, chunk=chunk),
+            )
+    if integ != BASELINE:
+        forms["euler_old"] = (
+            f"explicit Euler, the old form ({form_text(**old)})",
+            form(BASELINE, **old),
+        )
+        forms["euler_current"] = (
+            f"explicit Euler, the library's current form ({form_text(**now)})",
+            form(BASELINE, **now),
+        )
+    return forms
 
 
 def poly_arctan(x: Any) -> Any:
-    """``arctan`` by a degree-11 odd polynomial on [0, 1] and ``pi/2 - atan(1/x)`` beyond."""
+    """``arctan`` by a degree-11 odd polynomial on [0, 1] and ``pi/2 - atan(1/x)`` beyond.
+
+    An experiment of this script only: the library has no polynomial ``arctan``
+    (``fastmath.POLY.arctan`` is XLA's); its rollouts drop the ``atan`` of the
+    Coulomb friction instead where the model has none (``coulomb=False``).
+    """
     ax = jnp.abs(x)
     big = ax > 1.0
     z = jnp.where(big, 1.0 / jnp.maximum(ax, 1e-30), ax)
@@ -560,45 +644,6 @@ def poly_arctan(x: Any) -> Any:
         p = coeff + z2 * p
     p = z * p
     return jnp.sign(x) * jnp.where(big, 0.5 * math.pi - p, p)
-
-
-def zero_arctan(x: Any) -> Any:
-    """``0 * x``: drops the smoothed Coulomb term ``cf atan(100 dq)``, exact when ``cf = 0``."""
-    return jnp.zeros_like(x)
-
-
-#: Trace-time substitutions tried on the rollout: name -> ``jax.numpy`` replacements.
-SUBSTITUTIONS: dict[str, dict[str, Callable[[Any], Any]]] = {
-    "none": {},
-    "branch_free": {"sin": poly_sin, "cos": poly_cos, "arctan": poly_arctan},
-    "no_coulomb": {"arctan": zero_arctan},
-    "branch_free_no_coulomb": {"sin": poly_sin, "cos": poly_cos, "arctan": zero_arctan},
-}
-
-
-@contextlib.contextmanager
-def substituted(name: str = "branch_free") -> Iterator[None]:
-    """Replace ``jnp.sin``/``jnp.cos``/``jnp.arctan`` while tracing (benchmark only).
-
-    The library calls them through the ``jax.numpy`` module, so a function
-    traced inside this block uses the replacements of ``SUBSTITUTIONS[name]``.
-    Always restored.
-    """
-    table = SUBSTITUTIONS[name]
-    saved = {fn: getattr(jnp, fn) for fn in table}
-    for fn, repl in table.items():
-        setattr(jnp, fn, repl)
-    try:
-        yield
-    finally:
-        for fn, orig in saved.items():
-            setattr(jnp, fn, orig)
-
-
-def compiled(fn: Callable[..., Any], *args: Any, subst: str = "none") -> Callable[..., Any]:
-    """``jax.jit(fn)`` compiled for ``args``, traced under ``substituted(subst)``."""
-    with substituted(subst):
-        return jax.jit(fn).lower(*args).compile()
 
 
 def _subjaxprs(value: Any) -> Iterator[Any]:
@@ -615,7 +660,12 @@ def _subjaxprs(value: Any) -> Iterator[Any]:
 def count_primitives(step: Callable[..., Any], model: Any, dt: float) -> dict[str, int]:
     """Transcendental and division primitives in one traced step on scalars."""
     z = jnp.zeros((), jnp.float32)
-    jaxpr = jax.make_jaxpr(lambda s, u: step(model, s, u, dt))((z, z, z, z), (z, z))
+    traced = jax.make_jaxpr(lambda s, u: step(model, s, u, dt))((z, z, z, z), (z, z))
+    return jaxpr_primitives(traced)
+
+
+def jaxpr_primitives(jaxpr: Any) -> dict[str, int]:
+    """``sin``, ``cos``, ``atan`` and ``div`` equations in a closed jaxpr, nested ones included."""
     counts = {"sin": 0, "cos": 0, "atan": 0, "div": 0}
 
     def walk(jp: Any) -> None:
@@ -683,6 +733,82 @@ def noise_generators(shape: tuple[int, ...], dtype: Any) -> dict[str, tuple[str,
     return {name: (desc, jax.jit(fn), key) for name, (desc, fn, key) in table.items()}
 
 
+def transcendentals(
+    n: int, repeats: int, progress: bool = False
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Time sin + cos and arctan on ``n`` float32 elements; return the medians [ms] and the
+    maximum absolute errors against float64 NumPy.
+
+    sin + cos: XLA's, the library's polynomial ``fastmath.sincos`` and NumPy's, on
+    angles uniform in [-pi, pi); arctan: XLA's, this script's ``poly_arctan`` and
+    NumPy's, on ``100 x N(0, 2)`` (the smoothed Coulomb friction's ``atan(100 dq)``).
+    """
+    rng = np.random.default_rng(0)
+    ang = rng.uniform(-math.pi, math.pi, n).astype(np.float32)
+    vel = (100.0 * rng.normal(0.0, 2.0, n)).astype(np.float32)
+    a_j, v_j = jnp.asarray(ang), jnp.asarray(vel)
+    fns = {
+        "jnp_sincos": jax.jit(lambda a: (jnp.sin(a), jnp.cos(a))),
+        "poly_sincos": jax.jit(fastmath.sincos),
+        "jnp_arctan": jax.jit(jnp.arctan),
+        "poly_arctan": jax.jit(poly_arctan),
+    }
+    ms = time_round_robin(
+        {
+            "jnp_sincos": blocking(fns["jnp_sincos"], a_j),
+            "poly_sincos": blocking(fns["poly_sincos"], a_j),
+            "numpy_sincos": lambda: (np.sin(ang), np.cos(ang)),
+            "jnp_arctan": blocking(fns["jnp_arctan"], v_j),
+            "poly_arctan": blocking(fns["poly_arctan"], v_j),
+            "numpy_arctan": lambda: np.arctan(vel),
+        },
+        repeats,
+        progress,
+        "profile: transcendentals",
+    )
+    a64, v64 = ang.astype(np.float64), vel.astype(np.float64)
+    err = {}
+    for name in ("jnp_sincos", "poly_sincos"):
+        s_, c_ = fns[name](a_j)
+        err[name] = max(_max_err(s_, np.sin(a64)), _max_err(c_, np.cos(a64)))
+    for name in ("jnp_arctan", "poly_arctan"):
+        err[name] = _max_err(fns[name](v_j), np.arctan(v64))
+    return ms, err
+
+
+def primitive_counts(planner: Planner, model: Any) -> dict[str, dict[str, int]]:
+    """Primitives of one step of every integrator in the old form (``trig="xla"``,
+    ``coulomb=True``), the planner's integrator with its other options."""
+    integ, options = planner_integrator(planner)
+    fixed = {k: v for k, v in options.items() if k not in integrators.COMMON_OPTIONS}
+    old = {"trig": OLD_FORM["trig"], "coulomb": OLD_FORM["coulomb"]}
+    return {
+        name: count_primitives(
+            integrators.get_component_step(name, **(fixed if name == integ else {}), **old),
+            model,
+            planner.mppi_dt,
+        )
+        for name in integrators.INTEGRATORS
+    }
+
+
+def realistic_inputs(
+    ctrl: VIMPPIController, states: np.ndarray, warmup: int
+) -> tuple[Replay, Any, Any, Any]:
+    """Replay ``max(warmup, 2)`` calls; return the replay and the next call's ``x``, ``t`` and key.
+
+    With ``ctrl.state.U`` (the plan after those calls) and the key,
+    ``ctrl.planner.sample`` draws the samples of the next call.
+    """
+    replay = Replay(ctrl, states)
+    for _ in range(max(warmup, 2)):
+        replay.call()
+    dtype = ctrl.state.U.dtype
+    x = jnp.asarray(replay.states[replay.i % len(replay.states)], dtype)
+    t = jnp.asarray(replay.i * CALL_DT, dtype)
+    return replay, x, t, jax.random.split(ctrl.state.key)[1]
+
+
 def profile(
     *,
     robot: str,
@@ -698,17 +824,12 @@ def profile(
 ) -> dict[str, Any]:
     """Break one call into jitted pieces and try alternatives (see the module docstring)."""
     ctrl = make_controller(robot, samples, horizon, integrator, config, overrides)
-    replay = Replay(ctrl, states)
-    for _ in range(max(warmup, 2)):
-        replay.call()
+    replay, x, t, key = realistic_inputs(ctrl, states, warmup)
     planner: Planner = ctrl.planner
     params = ctrl.params
     state = ctrl.state
     dtype = state.U.dtype
-    x = jnp.asarray(replay.states[replay.i % len(replay.states)], dtype)
-    t = jnp.asarray(replay.i * CALL_DT, dtype)
     U0 = state.U
-    key = jax.random.split(state.key)[1]
     model = params.model
 
     sample = jax.jit(planner.sample)
@@ -735,62 +856,12 @@ def profile(
     piece_cpu: dict[str, float] = {}
     piece_ms = time_round_robin(pieces, repeats, progress, "profile: pieces", piece_min, piece_cpu)
 
-    # -- 2. rollout alternatives ---------------------------------------------------------
-    step, dt = planner.step, planner.mppi_dt
-    euler_step = integrators.get_component_step(BASELINE)
-    variants: dict[str, tuple[str, Callable[..., Any]]] = {
-        "current": ("`Planner._rollout` (`lax.scan`), as in the library", rollout),
-        "unrolled": (
-            "`lax.scan(..., unroll=True)`",
-            compiled(make_rollout(step, dt, unroll=True), model, x, V),
-        ),
-        "branch_free": (
-            "branch-free polynomial `sin`/`cos`/`arctan`",
-            compiled(make_rollout(step, dt), model, x, V, subst="branch_free"),
-        ),
-        "branch_free_unrolled": (
-            "branch-free + unrolled",
-            compiled(make_rollout(step, dt, unroll=True), model, x, V, subst="branch_free"),
-        ),
+    # -- 2. rollout forms: the library's options, one at a time ------------------------
+    dt = planner.mppi_dt
+    variants = {
+        name: (desc, compiled(fn, model, x, V))
+        for name, (desc, fn) in rollout_forms(planner, model).items()
     }
-    cf = np.asarray([model.cf1, model.cf2], dtype=float)
-    if np.all(cf == 0.0):
-        variants["no_coulomb"] = (
-            "no `atan` Coulomb term (exact: the model's cf1 = cf2 = 0)",
-            compiled(make_rollout(step, dt), model, x, V, subst="no_coulomb"),
-        )
-        variants["best"] = (
-            "branch-free `sin`/`cos`, no Coulomb term, unrolled",
-            compiled(
-                make_rollout(step, dt, unroll=True), model, x, V, subst="branch_free_no_coulomb"
-            ),
-        )
-    for chunk in (512, 1024):
-        if samples > chunk and samples % chunk == 0:
-            variants[f"chunk_{chunk}"] = (
-                f"samples in chunks of {chunk} (`lax.map`)",
-                compiled(make_rollout(step, dt, chunk=chunk), model, x, V),
-            )
-    if integrator != BASELINE:
-        variants["euler_current"] = (
-            "explicit Euler, `Planner._rollout` form (baseline)",
-            compiled(make_rollout(euler_step, dt), model, x, V),
-        )
-        variants["euler_branch_free"] = (
-            "explicit Euler, branch-free transcendentals",
-            compiled(make_rollout(euler_step, dt), model, x, V, subst="branch_free"),
-        )
-        if "best" in variants:
-            variants["euler_best"] = (
-                "explicit Euler, branch-free, no Coulomb term, unrolled",
-                compiled(
-                    make_rollout(euler_step, dt, unroll=True),
-                    model,
-                    x,
-                    V,
-                    subst="branch_free_no_coulomb",
-                ),
-            )
     ref = [np.asarray(c) for c in xs]
     rollout_rows: dict[str, dict[str, Any]] = {}
     for name, (desc, fn) in variants.items():
@@ -821,47 +892,9 @@ def profile(
 
     # -- 3. transcendental functions on (H * K,) angles ------------------------------------
     n = horizon * samples
-    rng = np.random.default_rng(0)
-    ang = rng.uniform(-math.pi, math.pi, n).astype(np.float32)
-    vel = (100.0 * rng.normal(0.0, 2.0, n)).astype(np.float32)  # the friction's atan(100 dq)
-    a_j, v_j = jnp.asarray(ang), jnp.asarray(vel)
-    trig_fns = {
-        "jnp_sincos": jax.jit(lambda a: (jnp.sin(a), jnp.cos(a))),
-        "poly_sincos": jax.jit(lambda a: (poly_sin(a), poly_cos(a))),
-        "jnp_arctan": jax.jit(jnp.arctan),
-        "poly_arctan": jax.jit(poly_arctan),
-    }
-    trig_ms = time_round_robin(
-        {
-            "jnp_sincos": blocking(trig_fns["jnp_sincos"], a_j),
-            "poly_sincos": blocking(trig_fns["poly_sincos"], a_j),
-            "numpy_sincos": lambda: (np.sin(ang), np.cos(ang)),
-            "jnp_arctan": blocking(trig_fns["jnp_arctan"], v_j),
-            "poly_arctan": blocking(trig_fns["poly_arctan"], v_j),
-            "numpy_arctan": lambda: np.arctan(vel),
-        },
-        repeats,
-        progress,
-        "profile: transcendentals",
-    )
-    a64, v64 = ang.astype(np.float64), vel.astype(np.float64)
-    ps, pc = trig_fns["poly_sincos"](a_j)
-    js, jc = trig_fns["jnp_sincos"](a_j)
-    trig_err = {
-        "poly_sincos": max(_max_err(ps, np.sin(a64)), _max_err(pc, np.cos(a64))),
-        "jnp_sincos": max(_max_err(js, np.sin(a64)), _max_err(jc, np.cos(a64))),
-        "poly_arctan": _max_err(trig_fns["poly_arctan"](v_j), np.arctan(v64)),
-        "jnp_arctan": _max_err(trig_fns["jnp_arctan"](v_j), np.arctan(v64)),
-    }
-    options = ctrl.config.mppi.integrator_options()
-    counts = {
-        name: count_primitives(
-            integrators.get_component_step(name, **(options if name == integrator else {})),
-            model,
-            dt,
-        )
-        for name in integrators.INTEGRATORS
-    }
+    trig_ms, trig_err = transcendentals(n, repeats, progress)
+    counts = primitive_counts(planner, model)
+    configured = configured_form(planner)
 
     # -- 4. noise generation -------------------------------------------------------------
     shape = (horizon, len(planner.actuated), samples)
@@ -912,6 +945,8 @@ def profile(
         "transcendentals_max_error": trig_err,
         "transcendental_elements": n,
         "primitives_per_step": counts,
+        "primitives_configured": count_primitives(planner.step, model, dt),
+        "configured": {**configured, "options": planner_integrator(planner)[1]},
         "noise": noise_rows,
     }
 
@@ -1031,6 +1066,32 @@ def _yes(met: bool | None) -> str:
     return "not measured" if met is None else ("**met**" if met else "**not met**")
 
 
+def rollout_sentences(roll: dict[str, dict[str, Any]]) -> list[str]:
+    """Which rollout form is fastest (Euler rows left out), and the old form against the
+    configured one, from the profile's ``rollouts`` rows (wall medians)."""
+    cur = roll["current"]
+    best = min((k for k in roll if not k.startswith("euler")), key=lambda k: roll[k]["ms"])
+    if best == "current":
+        lines = [
+            f"Of the rollout forms tried, the configured one ({cur['description']}) is the "
+            f"fastest: {cur['ms']:.2f} ms."
+        ]
+    else:
+        lines = [
+            f"Of the rollout forms tried, {roll[best]['description']} is the fastest: "
+            f"{roll[best]['ms']:.2f} ms vs {cur['ms']:.2f} ms for the configured one "
+            f"({roll[best]['vs_current']:.2f} x)."
+        ]
+    if "old" in roll:
+        old = roll["old"]
+        lines.append(
+            f"The library's rollout before the speed-up takes {old['ms']:.2f} ms "
+            f"({old['vs_current']:.2f} x the configured one; CPU time "
+            f"{old['cpu_vs_current']:.2f} x)."
+        )
+    return lines
+
+
 def limits_text(prof: dict[str, Any]) -> list[str]:
     """Plain sentences saying what limits the speed, from the profile's numbers."""
     b = prof["breakdown_ms"]
@@ -1051,20 +1112,14 @@ def limits_text(prof: dict[str, Any]) -> list[str]:
         f"The rollout costs {prof['rollout_ns_per_sample_step']:.0f} ns per sample and step "
         "(wall median).",
     ]
-    roll = prof["rollouts"]
-    best = min(roll, key=lambda k: roll[k]["ms"] if not k.startswith("euler") else math.inf)
-    if best != "current":
-        lines.append(
-            f"Of the rollout forms tried, {roll[best]['description']} is fastest: "
-            f"{roll[best]['ms']:.2f} ms vs {roll['current']['ms']:.2f} ms "
-            f"({roll[best]['vs_current']:.2f} x)."
-        )
+    lines += rollout_sentences(prof["rollouts"])
     tr = prof["transcendentals_ms"]
     lines.append(
         f"XLA's `sin` + `cos` on {prof['transcendental_elements']} random angles take "
-        f"{tr['jnp_sincos']:.2f} ms, a branch-free polynomial {tr['poly_sincos']:.2f} ms, "
-        f"NumPy {tr['numpy_sincos']:.2f} ms; `arctan` {tr['jnp_arctan']:.2f} ms vs "
-        f"{tr['poly_arctan']:.2f} ms (polynomial)."
+        f"{tr['jnp_sincos']:.2f} ms, the library's polynomial `fastmath.sincos` "
+        f"{tr['poly_sincos']:.2f} ms, NumPy {tr['numpy_sincos']:.2f} ms; `arctan` (XLA's, "
+        f"the library's) {tr['jnp_arctan']:.2f} ms vs {tr['poly_arctan']:.2f} ms for this "
+        "script's polynomial (not in the library)."
     )
     nz = prof["noise"]
     now = nz["threefry_normal"]
@@ -1227,7 +1282,19 @@ def _profile_markdown(prof: dict[str, Any]) -> list[str]:
     L += [f"- {line}" for line in limits_text(prof)]
     L += [
         "",
-        "### Rollout forms (same inputs; tried here, not in the library)",
+        "### Rollout forms: the library's options, one at a time (same inputs)",
+        "",
+        "Each form but the first is `make_rollout(integrators.get_component_step(integrator, "
+        "trig=..., coulomb=..., **the config's other options), dt, unroll=...)`: `trig` "
+        '`"xla"` (XLA\'s `sin`/`cos`) or `"poly"` (`fastmath`\'s branch-free polynomials), '
+        "`coulomb=False` leaves the Coulomb friction's `atan` terms out at trace time (exact "
+        "when the model's cf1 = cf2 = 0), `unroll` is `lax.scan`'s unroll factor (the horizon: "
+        "no loop). *Current* is the configured `Planner._rollout`; the old form is the library "
+        "before the speed-up, and each row after it named *the old form with only* changes "
+        "one option of it (`coulomb=False` only where the model has no Coulomb friction). The "
+        "difference is the largest over all states of the horizon (float32; `sin`/`cos` "
+        "differ at rounding level, which the dynamics amplify along the horizon); Euler rows "
+        "are another integrator and have none.",
         "",
         "| rollout | median [ms] | min [ms] | CPU [ms] | vs current (medians) "
         "| vs current (CPU) | max abs difference to current |",
@@ -1249,21 +1316,33 @@ def _profile_markdown(prof: dict[str, Any]) -> list[str]:
         "",
         "| function | ms | max abs error (vs float64 NumPy) |",
         "|---|---|---|",
-        f"| `jnp.sin` + `jnp.cos` (XLA) | {tr['jnp_sincos']:.3f} | {te['jnp_sincos']:.1e} |",
-        f"| branch-free polynomial sin + cos | {tr['poly_sincos']:.3f} | {te['poly_sincos']:.1e} |",
+        f'| `jnp.sin` + `jnp.cos` (XLA; `trig="xla"`) | {tr["jnp_sincos"]:.3f} '
+        f"| {te['jnp_sincos']:.1e} |",
+        f"| `fastmath.sincos` (the library's branch-free polynomial sin + cos; "
+        f'`trig="poly"`) | {tr["poly_sincos"]:.3f} | {te["poly_sincos"]:.1e} |',
         f"| `np.sin` + `np.cos` | {tr['numpy_sincos']:.3f} | - |",
-        f"| `jnp.arctan` (XLA) | {tr['jnp_arctan']:.3f} | {te['jnp_arctan']:.1e} |",
-        f"| branch-free polynomial arctan | {tr['poly_arctan']:.3f} | {te['poly_arctan']:.1e} |",
+        f"| `jnp.arctan` (XLA; the library's, traced only with `coulomb=True`) "
+        f"| {tr['jnp_arctan']:.3f} | {te['jnp_arctan']:.1e} |",
+        f"| `poly_arctan`: branch-free polynomial arctan (this script only, not in the library) "
+        f"| {tr['poly_arctan']:.3f} | {te['poly_arctan']:.1e} |",
         f"| `np.arctan` | {tr['numpy_arctan']:.3f} | - |",
         "",
         "Primitives in one traced integrator step (per sample; before XLA's CSE, which may merge "
-        "or duplicate some across fusions):",
+        'or duplicate some across fusions), in the old form (`trig="xla"`, `coulomb=True`) '
+        "and, last, the profiled integrator as configured (the polynomial `sin`/`cos` are "
+        "multiplications and additions, so they count no `sin`/`cos`):",
         "",
         "| integrator | sin | cos | atan | div |",
         "|---|---|---|---|---|",
     ]
     for name, c in prof["primitives_per_step"].items():
         L.append(f"| `{name}` | {c['sin']} | {c['cos']} | {c['atan']} | {c['div']} |")
+    c, conf = prof["primitives_configured"], prof["configured"]
+    opts = form_text(conf["trig"], conf["coulomb"], conf["unroll"])
+    L.append(
+        f"| `{prof['integrator']}` as configured ({opts}) "
+        f"| {c['sin']} | {c['cos']} | {c['atan']} | {c['div']} |"
+    )
     L += [
         "",
         f"### Noise generation ({prof['horizon']} x n_actuated x {prof['samples']} normals)",
