@@ -251,7 +251,10 @@ def protocol_text(robot: str, proto: Mapping[str, Any]) -> str:
     if load:
         load_text = f", 1-min load average {load[0]:.1f}-{load[1]:.1f} during the runs"
         if proto["cores"] and load[1] > max(proto["cores"]):
-            load_text += " (the machine was shared with other work: timings are pessimistic)"
+            load_text += (
+                " (above the core count: other processes or threads competed for the cores,"
+                " so the timings are upper bounds)"
+            )
     dates = (
         proto["dates"][0] if proto["dates"][0] == proto["dates"][1] else " to ".join(proto["dates"])
     )

@@ -1,0 +1,6 @@
+controller: ar-eapo
+policy: /work/shared/models/ar_eapo/acrobot/model.zip
+vec_normalize: /work/shared/models/ar_eapo/acrobot/vec_normalize_env.pkl
+robot: acrobot
+vmax: 30.0
+torque_limit: 6.0
