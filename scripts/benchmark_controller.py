@@ -392,13 +392,30 @@ def _row(rows: Sequence[dict[str, Any]], samples: int, integ: str) -> dict[str, 
     return next((r for r in rows if r["samples"] == samples and r["integrator"] == integ), None)
 
 
+#: CPU time above this multiple of the wall time means the call ran on several threads
+MULTI_THREAD_RATIO = 1.2
+
+
+def cpu_parallelism(rows: Sequence[dict[str, Any]]) -> float | None:
+    """Median over the rows of CPU time / wall time per call (about 1: one thread)."""
+    ratios = [r["cpu_ms"] / r["median_ms"] for r in rows if r.get("cpu_ms") and r["median_ms"]]
+    return float(np.median(ratios)) if ratios else None
+
+
 def targets(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The issue's targets, each with the measured value and ``met`` (``None``: not measured)."""
+    """The issue's targets, each with the measured value and ``met`` (``None``: not measured).
+
+    The idle-machine estimate of a rate (``1000 / CPU ms``) holds only for a call
+    that runs on one thread; where the CPU time exceeds ``MULTI_THREAD_RATIO``
+    times the wall time it is left out (``None``). CPU-time ratios stay valid.
+    """
     out: list[dict[str, Any]] = []
     h20 = [r for r in rows if r["horizon"] == TARGET_HORIZON]
     for samples, goal in ((4096, TARGET_HZ_4096), (1024, TARGET_HZ_1024)):
         v = _row(h20, samples, "variational")
         cpu_hz = None if v is None else v.get("cpu_hz")
+        if v is not None and v.get("cpu_ms") and v["cpu_ms"] > MULTI_THREAD_RATIO * v["median_ms"]:
+            cpu_hz = None  # several threads: CPU time is no idle-machine wall time
         out.append(
             {
                 "target": f">= {goal:.0f} Hz at {samples} x 20, variational rollouts",
@@ -1133,6 +1150,38 @@ def limits_text(prof: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _load_sentence(result: dict[str, Any], machine: dict[str, Any]) -> str:
+    """What the load average says about the absolute times."""
+    loads = [v[0] for v in (result.get("load_average"), result.get("load_average_end")) if v]
+    cores = machine.get("cores") or 1
+    if loads and max(loads) > cores:
+        return (
+            f"**The 1-min load average exceeded the {cores} cores** during the run (other "
+            "processes, or this process's own threads), so the absolute times are upper bounds "
+            "of what the code does on an idle machine; the ratios, measured in the same "
+            "interleaved run, matter more."
+        )
+    return (
+        f"The 1-min load average stayed within the {cores} cores. The ratios, measured in the "
+        "same interleaved run, are steadier than the absolute times."
+    )
+
+
+def _cpu_sentence(parallelism: float | None) -> str:
+    """How to read the CPU column, given the CPU / wall ratio of the calls."""
+    if parallelism is not None and parallelism > MULTI_THREAD_RATIO:
+        return (
+            f"Here the calls ran on more than one thread (CPU time {parallelism:.1f} times the "
+            "wall time, median over the rows): XLA spreads the work over the cores, so the CPU "
+            "time is the work done, not an idle-machine wall time, and *Hz (CPU)* roughly the "
+            "rate of one core alone."
+        )
+    return (
+        "The calls ran on one thread, so the CPU time leaves out only the time the process "
+        "waited for a core: it estimates the wall time on an idle machine."
+    )
+
+
 def write_markdown(path: Path, result: dict[str, Any]) -> None:
     """The summary: settings, table, targets, profile."""
     m = result["machine"]
@@ -1150,10 +1199,7 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         f"at the end {result['load_average_end']}; load probe (a fixed NumPy workload timed "
         f"between the blocks) median {result['load_probe']['median_ms']:.2f} ms.",
         "",
-        "**This machine is shared** (other engineers' jobs and an RL training run; the load "
-        "average above is on 2 cores), so the absolute times are upper bounds of what the "
-        "code does on an idle machine; the ratios, measured in the same interleaved run, "
-        "matter more.",
+        _load_sentence(result, m),
         "",
         f"Settings: robot `{s['robot']}`, its config (`configs/{s['robot']}.yaml`, float32) "
         f"with `samples`, `horizon`, `integrator` overridden"
@@ -1168,10 +1214,10 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
             f"{s['per_round']} calls, the order rotating)"
         )
         + ". Median, p10 and p99 of the wall time over the calls; Hz = 1000 / median. "
-        "*CPU* is the median process CPU time per call (`time.process_time`, all threads): it "
-        "leaves out the time the process waits for a core, so it estimates the wall time on an "
-        "idle machine (these computations run on one thread here: see the XLA settings "
-        "below), and *Hz (CPU)* = 1000 / CPU. The ratio to `euler` (same sample count) is the "
+        "*CPU* is the median process CPU time per call (`time.process_time`, all threads), "
+        "*Hz (CPU)* = 1000 / CPU. "
+        + _cpu_sentence(cpu_parallelism(result["rows"]))
+        + " The ratio to `euler` (same sample count) is the "
         "median over the rounds of the paired ratio, robust to the load drifting, with its "
         "interquartile range; *CPU ratio* the same for CPU times.",
         "",
@@ -1206,8 +1252,8 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         "",
         "## Targets",
         "",
-        "Status from the wall-clock medians on this loaded machine; the idle-machine estimate "
-        "uses the CPU times instead.",
+        "Status from the wall-clock medians; the idle-machine estimate uses the CPU times "
+        "instead (for a rate only where the call ran on one thread).",
         "",
         "| target | measured (wall) | status | idle-machine estimate (CPU) | status there |",
         "|---|---|---|---|---|",

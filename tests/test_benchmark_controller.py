@@ -83,7 +83,7 @@ def test_markdown_written(run: tuple[dict, Path]) -> None:
     assert text.startswith("# VIMPPI controller: latency of `get_control_output`")
     assert "| 64 | 5 | `euler` |" in text and "| 64 | 5 | `variational` |" in text
     for phrase in (
-        "load average at start", "JAX", "NumPy", "cores", "upper bounds", "## Targets",
+        "load average at start", "JAX", "NumPy", "cores", "1-min load average", "## Targets",
         "CPU [ms]", "idle-machine estimate",
     ):  # fmt: skip
         assert phrase in text
@@ -124,6 +124,22 @@ def _row(samples: int, integ: str, median: float, ratio: float | None) -> dict:
         "hz": 1000.0 / median,
         "ratio_to_euler": ratio,
     }
+
+
+def test_cpu_time_is_an_idle_estimate_only_on_one_thread() -> None:
+    one = {**_row(4096, "variational", 6.0, 1.0), "cpu_ms": 6.3, "cpu_hz": 1000 / 6.3}
+    two = {**_row(4096, "variational", 6.0, 1.0), "cpu_ms": 10.5, "cpu_hz": 1000 / 10.5}
+    assert bench.cpu_parallelism([one]) == pytest.approx(1.05)
+    assert bench.cpu_parallelism([two]) == pytest.approx(1.75)
+    rate = ">= 150 Hz at 4096 x 20, variational rollouts"
+    assert {t["target"]: t.get("idle_estimate") for t in bench.targets([one])}[rate] == "158.7 Hz"
+    assert {t["target"]: t.get("idle_estimate") for t in bench.targets([two])}[rate] is None
+    assert "more than one thread" in bench._cpu_sentence(1.75)
+    assert "one thread" in bench._cpu_sentence(1.0) and "idle machine" in bench._cpu_sentence(1.0)
+    busy = bench._load_sentence({"load_average": [5.0], "load_average_end": [1.0]}, {"cores": 2})
+    calm = bench._load_sentence({"load_average": [0.5], "load_average_end": [1.0]}, {"cores": 2})
+    assert "exceeded the 2 cores" in busy and "upper bounds" in busy
+    assert "stayed within the 2 cores" in calm
 
 
 def test_targets() -> None:
