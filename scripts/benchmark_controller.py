@@ -9,8 +9,10 @@ robot's config with ``samples=``, ``horizon=`` and ``integrator=`` overrides,
 compiled by ``init()`` and warmed up, then each call of
 ``get_control_output(x, t)`` (NumPy state in, NumPy torque out: conversion,
 dispatch and the jitted step) is timed with ``time.perf_counter`` (wall) and
-``time.process_time`` (CPU time of the process: it leaves out the time spent
-waiting for a core, an estimate of the wall time on an idle machine). The states
+``time.process_time`` (CPU time of the process, all threads: for a call on one
+thread it leaves out the time spent waiting for a core, an estimate of the wall
+time on an idle machine; for a call that XLA spreads over several threads it is
+the work done, and the summary says which it was). The states
 replay a recorded swing-up (``../shared/reference/<robot>_ar_eapo_seed0_sim_swingup.csv.gz``
 when present, else ``--states FILE``, else random states near the swing-up
 path) and ``t`` advances by 0.002 s per call, as in the harness, so no
