@@ -29,6 +29,17 @@ def test_sincos_is_accurate_to_rounding(dtype, tol):
     np.testing.assert_array_equal(fastmath.cos(jnp.asarray(x)), c)
 
 
+@pytest.mark.parametrize(
+    ("dtype", "limit", "tol"), [(np.float32, 1e5, 1.5e-7), (np.float64, 3e9, 1e-15)]
+)
+def test_sincos_holds_over_the_documented_range(dtype, limit, tol):
+    x = np.random.default_rng(4).uniform(-limit, limit, 20_000).astype(dtype)
+    s, c = fastmath.sincos(jnp.asarray(x))
+    exact = x.astype(np.float64)
+    assert np.max(np.abs(np.asarray(s, np.float64) - np.sin(exact))) < tol
+    assert np.max(np.abs(np.asarray(c, np.float64) - np.cos(exact))) < tol
+
+
 def test_sincos_signs_by_quadrant():
     x = jnp.asarray([0.3, 0.3 + np.pi / 2, 0.3 + np.pi, 0.3 - np.pi / 2, -0.3 - np.pi])
     s, c = fastmath.sincos(x)

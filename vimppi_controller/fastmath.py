@@ -7,9 +7,11 @@ round(x / (pi/2))``, ``r = x - k pi/2`` with ``pi/2`` split into three parts
 whose products with ``k`` are exact, then Taylor polynomials on
 ``|r| <= pi/4`` of a degree that matches the dtype (float32: degree 11/10,
 float64: degree 19/18), and the quadrant picked with ``where`` (no branches,
-so it vectorises). The error is at the level of the dtype's rounding for
-``|x| < 2**(p/3) pi/2`` (float32: about 3e2 rad, where rollout angles stay;
-float64: about 5e5 rad), and stays bounded, a few ulp of ``x``, beyond.
+so it vectorises). The error is at the level of the dtype's rounding while the
+products ``k * part`` are exact and the quadrant fits an int32: float32 for
+``|x| < 1e5`` rad, float64 for ``|x| < 3e9`` rad (``tests/test_fastmath.py``).
+Beyond that the result is wrong, not merely less accurate. Rollout angles stay
+within a few tens of radians.
 
 ``POLY`` is an array namespace (``sin``, ``cos``, ``sincos``, ``arctan``) that the model's
 component functions accept as ``xp``; ``JNP`` is ``jax.numpy``'s.
