@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
+from types import ModuleType
 
 import jax
 import pytest
 
 jax.config.update("jax_enable_x64", True)
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared"
 REFERENCE = SHARED / "reference"
 MODELS = SHARED / "models"
 
@@ -20,6 +23,16 @@ def shared_file(*parts: str) -> Path:
     if not path.exists():
         pytest.skip(f"needs {path} (the shared reference fixtures), which is absent")
     return path
+
+
+def load_script(path: str | Path, name: str | None = None) -> ModuleType:
+    """Import a script (``scripts/...py``, relative to the repository root) as a module."""
+    path = ROOT / path
+    spec = importlib.util.spec_from_file_location(name or path.stem, path)
+    assert spec is not None and spec.loader is not None, f"cannot import {path}"
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -6,7 +6,6 @@ Tiny settings keep it fast; no timing assertions (speed is measured by the scrip
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import io
 import json
 import math
@@ -16,19 +15,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from conftest import shared_file
+from conftest import load_script, shared_file
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_controller.py"
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("benchmark_controller", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-bench = _load_script()
+bench = load_script(SCRIPT)
 
 TINY = [
     "--samples", "64", "--horizon", "5", "--calls", "6", "--warmup", "2", "--rounds", "2",

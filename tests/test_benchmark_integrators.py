@@ -6,25 +6,18 @@ Tiny settings keep it fast; no timing assertions (speed is measured by the scrip
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import io
 import json
 import math
 from pathlib import Path
 
 import pytest
+from conftest import load_script
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_integrators.py"
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("benchmark_integrators", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-bench = _load_script()
+bench = load_script(SCRIPT)
 
 # samples == states, so each rollout compiles once for timing and accuracy alike
 TINY = ["--samples", "64", "--states", "64", "--repeats", "3", "--no-progress", "--json"]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -10,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import shared_file
+from conftest import load_script, shared_file
 
 from vimppi_controller.abstract_controller import ZeroController
 from vimppi_controller.harness.episode import run_episode, save_run
@@ -34,13 +33,6 @@ def _official_steps(t_final: float, dt: float = 0.002) -> int:
         t += dt
         n += 1
     return n
-
-
-def _load_script(name: str):
-    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_run_episode_and_save_run(tmp_path):
@@ -103,7 +95,7 @@ def test_simulate_script_writes_refuses_and_forces(tmp_path, capsys):
     assert len(read_csv(out_dir / "sim_swingup.csv").T) == _official_steps(5.0)
 
     # the same command again is refused (in-process: the script stops before simulating)
-    simulate = _load_script("simulate")
+    simulate = load_script(SCRIPTS / "simulate.py")
     stamp = (out_dir / "sim_swingup.csv").stat().st_mtime_ns
     with pytest.raises(SystemExit) as exc:
         simulate.main(cmd[1:])
@@ -117,7 +109,7 @@ def test_simulate_script_writes_refuses_and_forces(tmp_path, capsys):
 
 
 def test_simulate_script_rejects_unknown_names(tmp_path, capsys):
-    simulate = _load_script("simulate")
+    simulate = load_script(SCRIPTS / "simulate.py")
     for args, expected in [
         (["--controller", "nope"], "choose one of"),
         (["--robot", "cartpole"], "choose one of"),
@@ -130,7 +122,7 @@ def test_simulate_script_rejects_unknown_names(tmp_path, capsys):
 
 
 def test_simulate_overrides_from_convenience_flags():
-    simulate = _load_script("simulate")
+    simulate = load_script(SCRIPTS / "simulate.py")
     argv = [
         "--out",
         "o",

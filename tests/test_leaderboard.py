@@ -8,13 +8,13 @@ copy of it.
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import load_script
 
 from vimppi_controller.harness.scoring import score_trajectory
 from vimppi_controller.harness.trajectory import CSV_COLUMNS, read_csv
@@ -30,12 +30,7 @@ TINY = [
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location(
-        "leaderboard_script", ROOT / "scripts" / "leaderboard.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(ROOT / "scripts" / "leaderboard.py", "leaderboard_script")
 
 
 @pytest.fixture(scope="module")

@@ -9,14 +9,13 @@ ready controller and a short run through ``run_entry.py``.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
-from conftest import shared_file
+from conftest import load_script, shared_file
 
 from vimppi_controller.config import ConfigError, load_config
 from vimppi_controller.controller import VIMPPIController
@@ -43,15 +42,7 @@ LEADERBOARD_KEYS = {
 FEW_SAMPLES = "samples=64;horizon=8"
 
 
-def _load_run_entry() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("run_entry", REALAIGYM / "run_entry.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-run_entry = _load_run_entry()
+run_entry = load_script(REALAIGYM / "run_entry.py")
 
 
 @pytest.fixture
