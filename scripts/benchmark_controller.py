@@ -558,10 +558,10 @@ OLD_FORM: dict[str, Any] = {"trig": "xla", "coulomb": True, "unroll": 1}
 def planner_integrator(planner: Planner) -> tuple[str, dict[str, Any]]:
     """The integrator name and options (``trig``, ``coulomb`` included) the planner was built with.
 
-    Read from ``Planner.settings`` (name at index 4, sorted option items at
-    index 5), i.e. what the controller actually passed, ``coulomb`` included.
+    Read from ``Planner.integrator`` / ``Planner.integrator_options``, i.e. what
+    the controller actually passed, ``coulomb`` included.
     """
-    return planner.settings[4], dict(planner.settings[5])
+    return planner.integrator, dict(planner.integrator_options)
 
 
 def configured_form(planner: Planner) -> dict[str, Any]:

@@ -83,9 +83,9 @@ def test_coulomb_flag_drops_exactly_the_coulomb_term(name):
 def test_controller_traces_coulomb_only_when_the_model_has_it():
     plain = VIMPPIController(load_config("pendubot", overrides=["samples=16"]))
     dry = VIMPPIController(load_config("pendubot", overrides=["samples=16", "model={cf2: 0.1}"]))
-    assert dict(plain.planner.settings[5])["coulomb"] is False
-    assert dict(dry.planner.settings[5])["coulomb"] is True
-    assert dict(plain.planner.settings[5])["trig"] == "poly"
+    assert plain.planner.integrator_options["coulomb"] is False
+    assert dry.planner.integrator_options["coulomb"] is True
+    assert plain.planner.integrator_options["trig"] == "poly"
 
 
 def test_unrolled_rollout_matches_the_loop():

@@ -122,13 +122,14 @@ class Planner:
         horizon: H.
         mppi_dt: rollout step [s].
         actuated: indices of the actuated joints (noise is drawn only there).
-        integrator: rollout integrator name; ``integrator_options`` its options.
+        integrator: rollout integrator name; ``integrator_options`` its options
+            (both kept as attributes).
         detector: detector name (``detectors.DETECTORS``).
         warm_start_name: warm-start generator name (``warm_start.WARM_STARTS``).
         smoothing_window: moving-average window of the update (1: none).
         rollout_unroll: horizon steps per iteration of the rollout loop; 0 unrolls
-            the whole horizon (on XLA CPU about 2-3x faster than a loop, whose
-            per-iteration overhead dominates, for a few seconds more compile time).
+            the whole horizon (on XLA CPU 1.4-2.8x faster than a loop, whose
+            per-iteration overhead dominates, at about 3x the compile time).
     """
 
     def __init__(
@@ -160,6 +161,8 @@ class Planner:
             )
         self.unroll = min(int(rollout_unroll), self.horizon) or self.horizon
         options = integrator_options or {}
+        self.integrator = integrator
+        self.integrator_options: dict[str, Any] = dict(options)
         self.step: Callable[..., Any] = integrators.get_component_step(integrator, **options)
         # the warm start rolls one state at a time: the array form of the same integrator
         self.array_step = integrators.get_integrator(integrator, **options)
