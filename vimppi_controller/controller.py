@@ -153,7 +153,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             self.init_()
         u, self.state, info = self.planner.plan(self.params, self.state, xs, float(t))
         self.last_info = info
-        return np.asarray(u, dtype=float)
+        # a writable copy: the official get_control_output adds the compensation torques
+        # in place, and np.asarray of a float64 JAX array is a read-only view
+        return np.array(u, dtype=float)
 
     # -- diagnostics -----------------------------------------------------------------
     @property

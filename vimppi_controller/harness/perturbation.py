@@ -254,6 +254,12 @@ class PerturbationWrapper(AbstractController):  # type: ignore[misc, valid-type]
         while a reset is still running)."""
         return [(a, b) for a, b in self._intervals]
 
+    @disturbance_intervals.setter
+    def disturbance_intervals(self, intervals: Sequence[Sequence[float | None]]) -> None:
+        """Replace the recorded intervals. The official ``AbstractController.__init__``
+        assigns ``[]`` here, so this name must accept assignment."""
+        self._intervals = [[start, end] for start, end in intervals]
+
     # -- the control law -------------------------------------------------------------
     def _start_reset(self, target_index: int, t: float, cause: str) -> None:
         states = self.schedule.reset_states

@@ -1,0 +1,1 @@
+"""Controllers of the stand-in package (only the abstract base class)."""
