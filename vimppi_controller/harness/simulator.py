@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from vimppi_controller import model as m
+from vimppi_controller.harness.conditions import Conditions
 from vimppi_controller.model import ModelParams
 
 #: Simulation-stage time step [s].
@@ -103,13 +104,17 @@ class SimulationResult:
 
     Attributes:
         T: time points ``(N,)`` [s], ``T[0] = t0``; 30001 for a 60 s run.
-        X: states ``(N, 4)`` at ``T`` [rad, rad, rad/s, rad/s] (the measured
-            state equals the true state: no noise, no delay).
+        X: true states ``(N, 4)`` at ``T`` [rad, rad, rad/s, rad/s].
         U: applied torques ``(N - 1, 2)`` [Nm]; ``U[i]`` acts from ``T[i]`` to
-            ``T[i + 1]`` (the official ``tau_con`` columns).
+            ``T[i + 1]`` (the official ``tau_con`` columns of the simulation
+            stage, where measured state and commanded torque equal these).
         wall_s: wall-clock duration of the loop [s].
         call_latencies_s: ``(N - 1,)`` wall time of each
             ``controller.get_control_output`` call [s].
+        X_meas: ``(N - 1, 4)`` states the controller was given (after delay and
+            noise), ``None`` under ideal conditions (then equal to ``X[:-1]``).
+        U_con: ``(N - 1, 2)`` torques the controller returned, ``None`` under
+            ideal conditions (then equal to ``U``).
     """
 
     T: np.ndarray
@@ -117,6 +122,8 @@ class SimulationResult:
     U: np.ndarray
     wall_s: float
     call_latencies_s: np.ndarray
+    X_meas: np.ndarray | None = None
+    U_con: np.ndarray | None = None
 
     @property
     def n_steps(self) -> int:
@@ -155,6 +162,7 @@ class Simulator:
         x0: Sequence[float] = X0,
         t0: float = 0.0,
         progress: bool | Callable[[float], None] = False,
+        conditions: Conditions | None = None,
     ) -> SimulationResult:
         """Run ``controller`` from ``(t0, x0)`` while ``t < t_final``.
 
@@ -173,6 +181,9 @@ class Simulator:
             t0: start time [s].
             progress: ``True`` shows a tqdm bar over simulated time; a callable
                 receives the simulated time every 500 steps.
+            conditions: measurement delay and noise, motor response, torque
+                noise and pulses, applied in the official order (see
+                ``harness.conditions``); ``None`` is the ideal plant.
 
         Returns:
             The trajectory (``SimulationResult``).
@@ -180,6 +191,8 @@ class Simulator:
         x = tuple(float(v) for v in x0)
         if len(x) != 4:
             raise ValueError(f"x0 must be [q1, q2, dq1, dq2], got {x0!r}")
+        cond = conditions if conditions is not None else Conditions()
+        ideal = cond.ideal
         p = self._p
         dt = self.dt
         t1, t2 = self.torque_limit
@@ -188,6 +201,19 @@ class Simulator:
             raise TypeError("controller must have a get_control_output(x, t) method")
         # optional fast path (the perturbation wrapper): the same torques as two floats
         fast = getattr(controller, "control_output_floats", None)
+
+        # imperfections (all inactive under ideal conditions)
+        ur = float(cond.u_responsiveness)
+        n_steps = max(0, math.ceil((t_final - t0) / dt) + 2)
+        meas_noise, u_noise = cond.noise(n_steps)
+        lag = cond.delay_steps(dt)
+        vel_only = cond.delay_mode == "vel"
+        pert = cond.perturbation
+        n_pert = 0 if pert is None else pert.shape[1]
+        pert1 = None if pert is None else pert[0].tolist()
+        pert2 = None if pert is None else pert[1].tolist()
+        Xm: list[tuple[float, float, float, float]] = []
+        Uc: list[tuple[float, float]] = []
 
         bar, report = _progress(progress, t0, t_final)
         Ts = [float(t0)]
@@ -202,8 +228,17 @@ class Simulator:
         i = 0
         try:
             while t < t_final:
+                xm = x
+                if not ideal:
+                    if lag:
+                        old = Xs[max(-(lag + 1), -len(Xs))]
+                        xm = (x[0], x[1], old[2], old[3]) if vel_only else old
+                    if meas_noise is not None:
+                        n = meas_noise[i]
+                        xm = (xm[0] + n[0], xm[1] + n[1], xm[2] + n[2], xm[3] + n[3])
+                    Xm.append(xm)
                 if fast is not None:
-                    xa = np.array(x)
+                    xa = np.array(xm)
                     c0 = clock()
                     u1, u2 = fast(xa, t)
                     lat.append(clock() - c0)
@@ -211,7 +246,7 @@ class Simulator:
                     u1 = u2 = 0.0
                     lat.append(0.0)
                 else:
-                    xa = np.array(x)
+                    xa = np.array(xm)
                     c0 = clock()
                     u = get(x=xa, t=t)
                     lat.append(clock() - c0)
@@ -220,11 +255,21 @@ class Simulator:
                         checked = True
                     u1 = float(u[0])
                     u2 = float(u[1])
-                # official motor model with responsiveness 1.0, then the plant limits
-                u1 = last1 + 1.0 * (u1 - last1)
-                u2 = last2 + 1.0 * (u2 - last2)
+                if not ideal:
+                    Uc.append((u1, u2))
+                # official motor model (responsiveness), torque noise, the plant limits
+                u1 = last1 + ur * (u1 - last1)
+                u2 = last2 + ur * (u2 - last2)
+                if u_noise is not None:
+                    u1 += float(u_noise[i, 0])
+                    u2 += float(u_noise[i, 1])
                 u1 = min(max(u1, -t1), t1)
                 u2 = min(max(u2, -t2), t2)
+                if pert1 is not None:  # pulses act after the clip, at index int(t / dt)
+                    k = int(t / dt)
+                    if k < n_pert:
+                        u1 += pert1[k]
+                        u2 += pert2[k]
                 x = rk4_step(p, x, u1, u2, dt)
                 t += dt
                 Ts.append(t)
@@ -245,6 +290,8 @@ class Simulator:
             U=np.asarray(Us, dtype=float).reshape(-1, 2),
             wall_s=wall,
             call_latencies_s=np.asarray(lat),
+            X_meas=None if ideal else np.asarray(Xm, dtype=float).reshape(-1, 4),
+            U_con=None if ideal else np.asarray(Uc, dtype=float).reshape(-1, 2),
         )
 
 

@@ -1,0 +1,167 @@
+"""Command-line options shared by the suite commands (``robustness.py``, ``performance.py``).
+
+The same conventions as ``scripts/leaderboard.py``: ``--robot``, ``--controllers``,
+``--samples``/``--horizon``/``--set [CONTROLLER:]KEY=VALUE``/``--config
+[CONTROLLER:]FILE`` for the MPPI family, ``--policy`` (``{robot}`` placeholder or
+``pendubot=PATH,acrobot=PATH``) for the AR-EAPO controllers, ``--label
+CONTROLLER=NAME`` for the row name, ``--workers``, ``--force``,
+``--accept-code-change``, ``--summary-only``, ``--dry-run``, ``--no-plots``,
+``--no-progress``, ``--quick``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+from vimppi_controller import registry
+from vimppi_controller.leaderboard import runs as lb
+
+#: Environment of worker processes when there are several: one compute thread each.
+SINGLE_THREAD_ENV = {
+    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+}
+
+
+def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick: str) -> None:
+    """Add the shared options to ``parser`` (``quick``: what ``--quick`` does)."""
+    parser.add_argument("--robot", default="both", help="pendubot | acrobot | both (default)")
+    parser.add_argument(
+        "--controllers",
+        default=None,
+        help="comma-separated registered controllers (default: vimppi,ar-eapo; valid: "
+        f"{', '.join(sorted(registry.CONTROLLERS))})",
+    )
+    parser.add_argument("--out", default=None, help=f"output folder (default {default_out})")
+    parser.add_argument("--samples", type=int, default=None, help="MPPI override: samples=N")
+    parser.add_argument("--horizon", type=int, default=None, help="MPPI override: horizon=N")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="[CONTROLLER:]KEY=VALUE",
+        help="config override, repeatable; without a prefix for the MPPI family",
+    )
+    parser.add_argument(
+        "--config",
+        action="append",
+        default=[],
+        metavar="[CONTROLLER:]FILE",
+        help="controller YAML config ({robot} is replaced); without a prefix for the MPPI family",
+    )
+    parser.add_argument(
+        "--policy",
+        default=None,
+        help="AR-EAPO policy per robot: pendubot=PATH,acrobot=PATH, or a path with {robot}",
+    )
+    parser.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        metavar="CONTROLLER=NAME",
+        help="row and folder name of a controller (default: its name; ar-eapo with an iros2024 "
+        "policy: ar-eapo-iros2024)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help=f"worker processes (default {lb.default_workers()}); 1 runs in this process",
+    )
+    parser.add_argument(
+        "--threaded-workers",
+        action="store_true",
+        help="let each worker use several compute threads (default with several workers: one)",
+    )
+    parser.add_argument("--quick", action="store_true", help=quick)
+    parser.add_argument(
+        "--summary-only", action="store_true", help="only regenerate summaries and figures"
+    )
+    parser.add_argument("--force", action="store_true", help="recompute stale runs")
+    parser.add_argument(
+        "--accept-code-change",
+        action="store_true",
+        help="reuse stored runs whose config matches but were made by other code (noted)",
+    )
+    parser.add_argument("--dry-run", action="store_true", help="say what would run, run nothing")
+    parser.add_argument("--no-plots", action="store_true", help="write the tables only")
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+@dataclass(frozen=True)
+class SuiteOptions:
+    """The resolved shared options."""
+
+    robots: list[str]
+    controllers: dict[str, list]  # robot -> [SuiteController]
+    workers: int
+    out: Path
+    worker_env: dict[str, str]
+
+
+def resolve(
+    args: argparse.Namespace, default_controllers: list[str], default_out: str
+) -> SuiteOptions:
+    """Check the shared options; raise ``ValueError`` saying what to fix."""
+    from vimppi_controller.leaderboard.robustness import (
+        SuiteController,
+        default_label,
+        parse_labels,
+    )
+
+    robots = lb.parse_robots(args.robot)
+    names = (
+        lb.parse_controllers(args.controllers)
+        if args.controllers is not None
+        else list(default_controllers)
+    )
+    common, scoped = lb.split_scoped(args.set, names)
+    for item in common + [v for vs in scoped.values() for v in vs]:
+        if "=" not in item:
+            raise ValueError(f"--set expects [CONTROLLER:]KEY=VALUE, got {item!r}")
+    if args.samples is not None:
+        if args.samples < 1:
+            raise ValueError(f"--samples must be at least 1, got {args.samples}")
+        common.append(f"samples={args.samples}")
+    if args.horizon is not None:
+        common.append(f"horizon={args.horizon}")
+    cfg_common, cfg_scoped = lb.split_scoped(args.config, names)
+    if len(cfg_common) > 1:
+        raise ValueError(f"--config without a controller prefix given twice: {cfg_common}")
+    labels = parse_labels(args.label, names)
+    policies = lb.parse_policy(args.policy, robots)
+    controllers = {}
+    for robot in robots:
+        specs = lb.make_specs(
+            robot,
+            names,
+            overrides=common,
+            scoped_overrides=scoped,
+            config=cfg_common[0] if cfg_common else None,
+            scoped_configs={k: v[0] for k, v in cfg_scoped.items()},
+            policy=policies[robot],
+        )
+        ctrls = [
+            SuiteController(spec, labels.get(spec.name) or default_label(spec.name, spec.policy))
+            for spec in specs
+        ]
+        seen = [c.label for c in ctrls]
+        dup = sorted({s for s in seen if seen.count(s) > 1})
+        if dup:
+            raise ValueError(f"two controllers would share the row name(s) {dup}: give --label")
+        controllers[robot] = ctrls
+    workers = args.workers if args.workers is not None else lb.default_workers()
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
+    env = {} if (workers == 1 or args.threaded_workers) else dict(SINGLE_THREAD_ENV)
+    return SuiteOptions(
+        robots=robots,
+        controllers=controllers,
+        workers=workers,
+        out=Path(args.out if args.out is not None else default_out),
+        worker_env=env,
+    )
