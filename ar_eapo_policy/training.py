@@ -40,7 +40,13 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from ar_eapo_policy.algorithm import AREAPO, AlgorithmConfig, PolicyConfig
 from ar_eapo_policy.env import EnvConfig, make_vec_env
-from vimppi_controller.config import coerce_value
+from vimppi_controller.config import (
+    CONFIG_DIR,
+    ConfigError,
+    available_configs,
+    coerce_value,
+    read_yaml_file,
+)
 
 MODEL_FILE = "model.zip"
 VEC_NORMALIZE_FILE = "vec_normalize_env.pkl"
@@ -105,12 +111,12 @@ def _build(cls: type, data: Any, where: str) -> Any:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ValueError(f"{where or 'config'} must be a mapping, got {type(data).__name__}")
+        raise ConfigError(f"{where or 'config'} must be a mapping, got {type(data).__name__}")
     names = [f.name for f in dataclasses.fields(cls)]
     unknown = sorted(set(data) - set(names))
     if unknown:
         prefix = f"{where}." if where else ""
-        raise ValueError(
+        raise ConfigError(
             f"unknown key(s) {', '.join(prefix + str(k) for k in unknown)} in the AR-EAPO "
             f"training config; valid keys{' of ' + where if where else ''}: {', '.join(names)}"
         )
@@ -124,8 +130,10 @@ def _build(cls: type, data: Any, where: str) -> Any:
             kwargs[name] = coerce_value(value, hints[name], full)
     try:
         return cls(**kwargs)
+    except ConfigError:
+        raise
     except ValueError as err:
-        raise ValueError(f"invalid AR-EAPO training config: {err}") from None
+        raise ConfigError(f"invalid AR-EAPO training config: {err}") from None
 
 
 def config_from_dict(data: dict[str, Any]) -> TrainConfig:
@@ -134,18 +142,30 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
 
 
 def load_config(path: str | Path) -> TrainConfig:
-    """Read and validate ``configs/ar_eapo_<robot>.yaml``."""
-    path = Path(path)
+    """Read and validate a training config: a YAML path, or a name in ``configs/``.
+
+    ``"ar_eapo_pendubot"`` names the shipped ``configs/ar_eapo_pendubot.yaml``
+    (package data in a non-editable install). Raises ``FileNotFoundError`` for
+    neither, ``ConfigError`` for bad YAML (file and line), keys or values.
+    """
+    path = Path(path).expanduser()
+    if (
+        not path.is_file()
+        and path.name == str(path)
+        and (CONFIG_DIR / f"{path.stem}.yaml").is_file()
+    ):
+        path = CONFIG_DIR / f"{path.stem}.yaml"
     if not path.is_file():
+        shipped = ", ".join(n for n in available_configs() if n.startswith("ar_eapo_"))
         raise FileNotFoundError(
-            f"AR-EAPO training config {path} does not exist (see configs/ar_eapo_pendubot.yaml)"
+            f"AR-EAPO training config {path} does not exist: pass a YAML file or the name of "
+            f"a shipped one ({shipped})"
         )
-    with path.open() as f:
-        data = yaml.safe_load(f)
+    data = read_yaml_file(path)
     try:
         return config_from_dict(data or {})
-    except ValueError as err:
-        raise ValueError(f"{path}: {err}") from None
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
 
 
 def save_config(config: TrainConfig, path: str | Path) -> None:
@@ -407,7 +427,7 @@ def train(
         model = AREAPO.load(model_path, env=venv, device="cpu")
         wall_offset = float(getattr(model, "wall_time_s", 0.0))
         if model.num_timesteps >= config.total_timesteps:
-            raise ValueError(
+            raise ConfigError(
                 f"checkpoint {model_path} already has {model.num_timesteps} steps, not fewer "
                 f"than total_timesteps {config.total_timesteps}: raise --total-steps"
             )

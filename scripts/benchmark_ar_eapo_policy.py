@@ -41,8 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--force", action="store_true", help="overwrite --out")
     args = parser.parse_args(argv)
     if args.out is not None and args.out.exists() and not args.force:
-        print(f"{args.out} exists: pass --force to overwrite it", file=sys.stderr)
-        return 2
+        parser.error(f"{args.out} exists: pass --force to overwrite it, or choose another --out")
 
     import jax
 
@@ -52,8 +51,10 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     from ar_eapo_policy.policy import ArEapoPolicy, jax_actor_action
+    from vimppi_controller.errors import exit_on_input_error
 
-    policy = ArEapoPolicy.from_path(args.policy, args.robot, vmax=args.vmax)
+    with exit_on_input_error(parser.prog):  # a missing or unreadable policy: one line
+        policy = ArEapoPolicy.from_path(args.policy, args.robot, vmax=args.vmax)
     rng = np.random.default_rng(0)
     x = np.array([3.0, 0.1, 1.0, -2.0])
     xs = rng.uniform(-10.0, 10.0, (args.batch, 4))

@@ -20,23 +20,28 @@ from pathlib import Path
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 from ar_eapo_policy.algorithm import AREAPO
 from ar_eapo_policy.env import make_vec_env
 from ar_eapo_policy.training import load_config
-
-ROOT = Path(__file__).resolve().parents[1]
+from vimppi_controller.errors import exit_on_input_error
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", default=str(ROOT / "configs" / "ar_eapo_pendubot.yaml"))
+    parser.add_argument(
+        "--config",
+        default="ar_eapo_pendubot",
+        help="training YAML or a shipped name (default ar_eapo_pendubot)",
+    )
     parser.add_argument("--rollouts", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=1)
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    config = load_config(args.config)
+    with exit_on_input_error(parser.prog):
+        config = load_config(args.config)
     steps = args.rollouts * config.env.n_envs * config.algorithm.n_steps
     results = {}
     for vectorized in (True, False):

@@ -25,7 +25,8 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import numpy as np
 
@@ -33,6 +34,7 @@ from vimppi_controller.abstract_controller import ZeroController
 from vimppi_controller.harness.episode import run_episode
 from vimppi_controller.harness.simulator import DT, Simulator
 from vimppi_controller.machine import cpu_model, load_average
+from vimppi_controller.model import check_robot
 
 #: The official harness with a zero controller on the project machine [us/step].
 OFFICIAL_US_PER_STEP = 506.0
@@ -64,6 +66,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error("--runs must be >= 1")
+    if not args.t_final > 0:
+        parser.error(f"--t-final must be positive, got {args.t_final}")
+    try:
+        check_robot(args.robot)
+    except ValueError as err:
+        parser.error(str(err))
 
     info = machine()
     print(f"machine: {info['cpu']}, {info['cores']} cores, Python {info['python']}, "

@@ -46,7 +46,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import jax
 import jax.numpy as jnp

@@ -18,12 +18,14 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import jax
 import numpy as np
 
 from vimppi_controller import registry
+from vimppi_controller.errors import exit_on_input_error
 
 
 def _median_ms(fn, repeats: int) -> float:
@@ -46,9 +48,10 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--json", action="store_true", help="print one JSON object last")
     args = ap.parse_args(argv)
     overrides = [f"samples={args.samples}", f"horizon={args.horizon}"]
-    c = registry.make_controller(
-        "vimppi-ar-eapo", args.robot, policy=args.policy, overrides=overrides
-    )
+    with exit_on_input_error(ap.prog):
+        c = registry.make_controller(
+            "vimppi-ar-eapo", args.robot, policy=args.policy, overrides=overrides
+        )
     c.init()
     x = np.array([0.3, -0.2, 1.0, 0.5])
     warm = jax.jit(c.planner.warm)

@@ -18,11 +18,13 @@ import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import numpy as np
 
 from vimppi_controller import model as m
+from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.harness.scoring import score_trajectory
 from vimppi_controller.harness.trajectory import read_csv, to_jsonable
 
@@ -44,9 +46,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         m.check_robot(args.robot)
-        data = read_csv(args.trajectory)
+    except ValueError as e:
+        parser.error(str(e))
+    with exit_on_input_error(parser.prog):
+        data = read_csv(args.trajectory)  # refuses non-finite values and non-increasing time
+    try:
         scores = score_trajectory(data.T, data.X, data.U, args.robot, t_final=args.t_final)
-    except (ValueError, FileNotFoundError) as e:
+    except ValueError as e:  # its errors are about the trajectory's shape (e.g. one row)
         parser.error(str(e))
     record = {**scores, "robot": args.robot, "path": str(args.trajectory)}
     if args.plot:

@@ -22,7 +22,8 @@ import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import matplotlib
 
@@ -30,6 +31,7 @@ matplotlib.use("Agg")
 
 from vimppi_controller import model as m
 from vimppi_controller import registry
+from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.harness.episode import existing_run_files, run_episode, save_run
 
 
@@ -81,8 +83,14 @@ def overrides_from(args: argparse.Namespace) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``argv``; bad input exits with status 2 and one line."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    with exit_on_input_error(parser.prog):
+        return _run(parser, args)
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     try:
         m.check_robot(args.robot)
         registry.check_controller(args.controller)

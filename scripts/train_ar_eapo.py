@@ -1,6 +1,7 @@
 """Train an AR-EAPO swing-up policy (pendubot or acrobot) with stable-baselines3.
 
     python scripts/train_ar_eapo.py --config configs/ar_eapo_pendubot.yaml --out runs/pendubot
+    vimppi-train-ar-eapo --config ar_eapo_pendubot --out runs/pendubot   # installed command
     python scripts/train_ar_eapo.py --config ... --out runs/pendubot --resume runs/pendubot
 
 Writes into ``--out``: the resolved ``config.yaml``, ``progress.csv`` (one row
@@ -25,14 +26,20 @@ from pathlib import Path
 
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 from ar_eapo_policy.training import load_config, train
+from vimppi_controller.errors import exit_on_input_error
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", required=True, help="configs/ar_eapo_<robot>.yaml")
+    parser.add_argument(
+        "--config",
+        required=True,
+        help="training YAML (configs/ar_eapo_<robot>.yaml) or a shipped name (ar_eapo_pendubot)",
+    )
     parser.add_argument("--out", required=True, help="output folder of the run")
     parser.add_argument("--total-steps", type=int, default=None, help="override total_timesteps")
     parser.add_argument(
@@ -43,7 +50,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
 
+    if args.total_steps is not None and args.total_steps < 1:
+        parser.error(f"--total-steps must be at least 1, got {args.total_steps}")
+    if args.threads < 1:
+        parser.error(f"--threads must be at least 1, got {args.threads}")
     torch.set_num_threads(args.threads)
+    with exit_on_input_error(parser.prog):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     if args.total_steps is not None:
         config = dataclasses.replace(config, total_timesteps=args.total_steps)
@@ -57,18 +73,14 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGINT, stop)
         signal.signal(signal.SIGTERM, stop)
 
-    try:
-        model = train(
-            config,
-            args.out,
-            resume=args.resume,
-            force=args.force,
-            show_progress=not args.no_progress,
-            on_start=install_stop_handlers,
-        )
-    except (FileExistsError, FileNotFoundError, ValueError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
+    model = train(
+        config,
+        args.out,
+        resume=args.resume,
+        force=args.force,
+        show_progress=not args.no_progress,
+        on_start=install_stop_handlers,
+    )
     print(f"trained {model.num_timesteps} steps; policy saved in {Path(args.out) / 'model.zip'}")
     return 0
 

@@ -404,8 +404,11 @@ def test_script_refuses_to_overwrite_without_force(short_run, tmp_path, capsys):
     out, _ = short_run
     config = tmp_path / "tiny.yaml"
     config.write_text(yaml.safe_dump(tiny_config(128).to_dict()))
-    assert train_ar_eapo.main(["--config", str(config), "--out", str(out), "--no-progress"]) == 2
-    assert "--force" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:
+        train_ar_eapo.main(["--config", str(config), "--out", str(out), "--no-progress"])
+    assert refused.value.code == 2
+    err = capsys.readouterr().err
+    assert "--force" in err and ": error: output folder" in err and "Traceback" not in err
     fresh = tmp_path / "fresh"
     assert (
         train_ar_eapo.main(

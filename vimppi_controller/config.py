@@ -2,10 +2,15 @@
 
 A config file is data only. Sections ``mppi``, ``detector`` and ``warm_start``
 map onto the dataclasses below; unknown keys, wrong types and bad names are
-errors that say what is valid. A file may start from another one with
-``extends: other.yaml`` (path relative to the file) and change only what
-differs, which is how the paper's variants (EMPPI, IMPPI, ...) and the hardware
-stage are written without copying whole files.
+errors that say what is valid, and a YAML syntax error names the file and line.
+A file may start from another one with ``extends: other.yaml`` (a path relative
+to the file, or the file name of one of the project's configs) and change only
+what differs, which is how the hardware stage and the warm-start variants are
+written without copying whole files.
+
+The project's configs are the repository's ``configs/*.yaml``; a wheel ships the
+same files as package data (``vimppi_controller/configs/``), so names such as
+``"pendubot"`` or ``"acrobot_hardware"`` resolve in any install.
 
 Overrides from the command line are ``key=value`` strings: ``key`` is either a
 dotted path (``mppi.samples=1024``) or a field name that is unique across the
@@ -19,6 +24,7 @@ import math
 import types
 import typing
 from collections.abc import Iterable, Mapping
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -30,8 +36,24 @@ from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
 from vimppi_controller.warm_start import WARM_STARTS
 
-#: Where the project's YAML files live (a checkout or an editable install).
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
+
+def _find_config_dir() -> Path:
+    """The folder of the project's YAML configs: the package data, else the checkout's.
+
+    There is one copy, the repository's top-level ``configs/``. ``setup.py`` ships it
+    as the package data ``vimppi_controller/configs/``, which a wheel or
+    ``pip install .`` installs (found through ``importlib.resources``); a checkout
+    or an editable install has no such folder inside the package and reads
+    ``configs/`` beside it.
+    """
+    packaged = resources.files("vimppi_controller") / "configs"
+    if isinstance(packaged, Path) and packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parents[1] / "configs"
+
+
+#: Where the project's YAML files live (``configs/`` of the repository, shipped in the wheel).
+CONFIG_DIR: Path = _find_config_dir()
 
 #: Controller names of the paper -> overlay applied to the robot's config.
 VARIANTS: dict[str, dict[str, Any]] = {
@@ -244,8 +266,9 @@ def load_config(
 
     Args:
         source: a YAML path, a name in ``configs/`` (``"acrobot"``,
-            ``"pendubot_hardware"``), a dict in the YAML layout, or ``None``
-            for ``configs/<robot>.yaml`` (built-in defaults if that is absent).
+            ``"pendubot_hardware"``; the shipped package data in a non-editable
+            install), a dict in the YAML layout, or ``None`` for
+            ``configs/<robot>.yaml``.
         robot: robot name when ``source`` is ``None``; when both are given the
             file's robot must agree.
         variant: a controller name from ``VARIANTS`` (``emppi``, ...) whose
@@ -256,11 +279,16 @@ def load_config(
         name = robot or "pendubot"
         check_robot(name)
         path = CONFIG_DIR / f"{name}.yaml"
-        data = _read_yaml(path) if path.is_file() else {"robot": name}
+        if not path.is_file():
+            raise ConfigError(
+                f"the {name}'s default config {path} is missing: the installed package is "
+                "incomplete; reinstall vimppi (its wheel ships configs/*.yaml)"
+            )
+        data = _read_yaml(path)
     elif isinstance(source, Mapping):
         data = dict(source)
     else:
-        data = _read_yaml(_resolve_path(source))
+        data = _read_yaml(resolve_config_path(source))
     if robot is not None and data.get("robot", robot) != robot:
         raise ConfigError(
             f"config is for robot {data.get('robot')!r} but robot {robot!r} was requested"
@@ -413,34 +441,82 @@ def _asdict(obj: Any) -> Any:
     return obj
 
 
-def _resolve_path(source: str | Path) -> Path:
-    path = Path(source)
+def available_configs() -> list[str]:
+    """Names of the project's configs (``configs/*.yaml`` without the suffix), sorted."""
+    return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml")) if CONFIG_DIR.is_dir() else []
+
+
+def resolve_config_path(source: str | Path) -> Path:
+    """``source`` if it is a file, else the project's config of that name.
+
+    Raises a ``ConfigError`` listing the available names when it is neither.
+    Shared by the VIMPPI and the AR-EAPO training configs.
+    """
+    path = Path(source).expanduser()
     if path.is_file():
         return path
-    named = CONFIG_DIR / f"{source}.yaml"
-    if named.is_file():
+    name = str(source)[: -len(".yaml")] if str(source).endswith(".yaml") else str(source)
+    named = CONFIG_DIR / f"{name}.yaml"
+    if "/" not in name and "\\" not in name and named.is_file():
         return named
-    available = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml")) if CONFIG_DIR.is_dir() else []
+    available = available_configs()
+    hint = ""
+    if path.stem in available:
+        hint = f"; the project ships {path.stem!r}: pass that name to use it"
     raise ConfigError(
         f"config {str(source)!r} is neither a file nor a name in {CONFIG_DIR}"
-        + (f" (available: {', '.join(available)})" if available else "")
+        + (f" (available: {', '.join(available)})" if available else " (no configs found)")
+        + hint
     )
 
 
+def read_yaml_file(path: str | Path) -> Any:
+    """Parse a YAML file; bad syntax is a ``ConfigError`` naming the file, line and column."""
+    path = Path(path)
+    try:
+        with path.open(encoding="utf-8") as f:
+            return yaml.safe_load(f)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f"{path}, line {mark.line + 1}, column {mark.column + 1}" if mark else f"{path}"
+        context = ""
+        if err.context and err.context_mark is not None:
+            context = f" ({err.context} at line {err.context_mark.line + 1})"
+        elif err.context:
+            context = f" ({err.context})"
+        raise ConfigError(f"{where}: invalid YAML{context}: {err.problem}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: invalid YAML: {' '.join(str(err).split())}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path} is not a text file: a config is YAML text") from None
+
+
 def _read_yaml(path: Path, _seen: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """Read a config file and the chain of files it ``extends`` (merged, base first).
+
+    ``extends: other.yaml`` is looked up beside the file, then among the
+    project's configs, so a file of one's own can extend ``pendubot.yaml`` in a
+    non-editable install too.
+    """
     path = path.resolve()
     if path in _seen:
         raise ConfigError(f"{path}: 'extends' forms a cycle")
-    with path.open() as f:
-        data = yaml.safe_load(f) or {}
+    data = read_yaml_file(path) or {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
     base = data.pop("extends", None)
     if base is None:
         return data
-    base_path = (path.parent / base) if not Path(base).is_absolute() else Path(base)
+    if not isinstance(base, str):
+        raise ConfigError(f"{path}: extends must be a file name, got {base!r}")
+    base_path = Path(base) if Path(base).is_absolute() else path.parent / base
+    if not base_path.is_file() and Path(base).name == base and (CONFIG_DIR / base).is_file():
+        base_path = CONFIG_DIR / base  # a project config, named by its file name
     if not base_path.is_file():
-        raise ConfigError(f"{path}: extends {base!r}, which does not exist ({base_path})")
+        raise ConfigError(
+            f"{path}: extends {base!r}, which does not exist ({base_path}; "
+            f"project configs: {', '.join(available_configs())})"
+        )
     return _merge(_read_yaml(base_path, (*_seen, path)), data)
 
 
@@ -459,7 +535,13 @@ def _parse_override(item: str) -> dict[str, Any]:
         raise ConfigError(f"override {item!r} must look like key=value (e.g. samples=1024)")
     key, text = item.split("=", 1)
     key = key.strip()
-    value = yaml.safe_load(text) if text.strip() else None
+    try:
+        value = yaml.safe_load(text) if text.strip() else None
+    except yaml.YAMLError:
+        raise ConfigError(
+            f"override {item!r}: the value {text!r} is not valid YAML "
+            "(quote it, or write a list as [1.0, 2.0])"
+        ) from None
     parts = key.split(".")
     if len(parts) == 1:
         parts = _locate(key)
