@@ -1,0 +1,47 @@
+"""VIMPPI-AR-EAPO for the pendubot: an entry of the official ``robustness_v2`` leaderboard.
+
+Drop-in file for ``leaderboard/pendubot/robustness_v2/`` of a checkout of the official
+``double_pendulum`` repository, the robustness leaderboard (v2: 722 runs of 10 s under model
+errors, noise, a wrong torque response, delay and torque pulses). From that folder::
+
+    python benchmark_controller.py con_vimppi_ar_eapo.py
+
+Its ``name`` is this file's name minus ``con_`` (the folder ``data/<name>/``); the
+benchmarker writes ``data/<name>/benchmark_results.pkl`` and ``scores.yml``; at 4096 samples
+the 722 runs take hours, so ``VIMPPI_OVERRIDES=samples=1024`` (what this project's committed
+robustness runs use) is the practical choice. The same controller as the ``simulation_v3``
+entry of this name (see its docstring and ``scripts/realaigym/README.md``): it needs this
+project in the same environment, builds the pendubot's default config at import, sets the
+upright goal and compiles; ``VIMPPI_CONFIG`` and ``VIMPPI_OVERRIDES`` change its settings.
+The warm-start policy: ``VIMPPI_POLICY`` (a ``model.zip`` or its folder), by default the
+project's own for the robot; the official V3 policy of the checkout works too
+(``VIMPPI_POLICY=../../../data/policies/design_C.1/model_1.1/pendubot/V3_AR_EAPO``, with
+``VIMPPI_OVERRIDES=warm_start.vmax=30``).
+"""
+
+try:
+    from vimppi_controller.entry import entry_controller, make_leaderboard_config
+except ImportError as err:  # pragma: no cover - depends on the user's environment
+    raise ImportError(
+        "con_vimppi_ar_eapo.py needs the vimppi package in this environment: "
+        "run `pip install /path/to/vimppi` (the checkout of the VIMPPI project)"
+    ) from err
+
+#: Robot this entry controls.
+ROBOT = "pendubot"
+#: Config used unless VIMPPI_CONFIG is set: a YAML path or a name in configs/.
+DEFAULT_CONFIG = "pendubot"
+#: AR-EAPO policy used unless VIMPPI_POLICY is set; None: the project's own.
+POLICY = None
+#: Shown in the leaderboard's Username column: put your own there.
+USERNAME = "vimppi"
+
+leaderboard_config = make_leaderboard_config(
+    __file__,
+    simple_name="VIMPPI-AR-EAPO",
+    short_description="VIMPPI re-seeded by an AR-EAPO policy rollout after each disturbance",
+    username=USERNAME,
+)
+name = leaderboard_config["name"]
+
+controller = entry_controller(ROBOT, DEFAULT_CONFIG, variant="vimppi-ar-eapo", policy=POLICY)
