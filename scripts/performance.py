@@ -32,6 +32,7 @@ matplotlib.use("Agg")
 
 from tqdm.auto import tqdm
 
+from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import performance as lp
 
@@ -62,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.summary_only:
         todo = []
         for robot in opts.robots:
-            try:
+            with exit_on_input_error(parser.prog):  # configs and policy files: one line
                 p = lp.plan(
                     opts.out,
                     robot,
@@ -70,8 +71,6 @@ def main(argv: list[str] | None = None) -> int:
                     force=args.force,
                     accept_code_change=args.accept_code_change,
                 )
-            except (ValueError, FileNotFoundError) as e:
-                parser.error(str(e))
             print(f"{robot}: {p.done} stored, {len(p.todo)} to run")
             if p.reused_other_code:
                 notes.append(f"{p.reused_other_code} stored runs were made by other code")

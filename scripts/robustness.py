@@ -32,6 +32,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.harness import robustness as rb
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import robustness as lr
@@ -79,13 +80,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.summary_only:
         for robot in opts.robots:
             runs = rb.protocol_runs(robot, criteria, base_seed=args.seed, quick=args.quick)
-            try:
+            with exit_on_input_error(parser.prog):  # configs and policy files: one line
                 plan = lr.plan_suite(
                     opts.out, robot, opts.controllers[robot], runs,
                     force=args.force, accept_code_change=args.accept_code_change,
                 )  # fmt: skip
-            except (ValueError, FileNotFoundError) as e:
-                parser.error(str(e))
             print(
                 f"{robot}: {len(runs)} runs per controller x {len(opts.controllers[robot])}: "
                 f"{plan.done} stored, {len(plan.todo)} to run"

@@ -115,6 +115,8 @@ def test_robustness_store_ignores_a_torn_last_line(tmp_path: Path) -> None:
         (["--criteria", "model,speed"], "unknown criterion"),
         (["--label", "vimppi=x"], "not among the controllers"),
         (["--label", "ar-eapo=a b"], "may hold letters"),
+        (["--set", "ar-eapo:vmx=3"], "vmx"),
+        (["--policy", "/nonexistent/{robot}"], "does not exist"),
     ],
 )
 def test_robustness_bad_options_are_one_line_errors(
@@ -123,7 +125,8 @@ def test_robustness_bad_options_are_one_line_errors(
     with pytest.raises(SystemExit) as err:
         robustness.main([*_rob_args(tmp_path), *extra])
     assert err.value.code == 2
-    assert message in capsys.readouterr().err
+    text = capsys.readouterr().err
+    assert message in text and "Traceback" not in text
 
 
 def test_default_label_marks_the_iros2024_policy() -> None:
