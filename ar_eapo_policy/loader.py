@@ -1,28 +1,44 @@
-"""Load AR-EAPO actors from stable-baselines3 policy files.
+"""Load AR-EAPO actors from stable-baselines3 policy files, without running their code.
 
 Two layouts are read, both as a folder or as a ``model.zip`` with the observation
 statistics beside it (``vec_normalize_env.pkl``):
 
-* the **official** V3 policies of the RealAIGym repository. Their zip pickles
-  ``policy_class`` (and the rollout buffer class, the AR config) by reference to
-  the upstream ``double_pendulum`` package, which is usually not installed, and
-  their learning-rate and clip-range schedules were pickled by cloudpickle on
-  Python 3.10 and do not unpickle on 3.11;
+* the **official** policies of the RealAIGym repository (V3 and the older IROS 2024
+  ones). Their zip pickles ``policy_class`` (and the rollout buffer class, the AR
+  config) by reference to the upstream ``double_pendulum`` package, which is
+  usually not installed, and their learning-rate and clip-range schedules were
+  pickled by cloudpickle on Python 3.10 and do not unpickle on 3.11;
 * a **plain SB3** save (any ``OnPolicyAlgorithm`` subclass's ``save()``) of an
   ``ActorCriticPolicy``-style network, plus a pickled ``VecNormalize``.
 
-Nothing of the training state is rebuilt: the zip is opened with
-``stable_baselines3.common.save_util.load_from_zip_file``, every pickled entry
-that the actor does not need is replaced through ``custom_objects``, and the
-actor is rebuilt from the ``policy.pth`` state dict::
+Policy files are exchanged between competitors, and a pickle can run any code
+when it is decoded. So by default nothing in them is unpickled:
+
+* the network layout (``net_arch``, the activation, ``use_squashed_gaussian`` /
+  ``squash_output``) and the spaces' shapes and bounds come from the
+  human-readable JSON fields SB3 writes beside every pickled entry of the zip's
+  ``data`` (``{":type:", ":serialized:", <readable keys>}``); the pickles
+  (``":serialized:"``) are never decoded, only scanned for what they would call;
+* the weights come from ``policy.pth`` with ``torch.load(..., weights_only=True)``,
+  which builds tensors and containers only and refuses anything else;
+* the observation statistics come from the ``VecNormalize`` pickle through a
+  restricted unpickler that builds NumPy arrays from an explicit list of NumPy
+  reconstructors and replaces every other class or function by an inert stand-in.
+
+``trust_pickles=True`` (a keyword of :func:`load_policy`, the ``trust_pickles``
+setting of the ``ar-eapo`` controller) opts in to SB3's own decoding of the
+``policy_kwargs`` and space pickles with cloudpickle: only for files from a
+source you trust. Every loading error is a :class:`PolicyFileError` (a
+``ValueError``) whose message says what was expected and what to do.
+
+The actor is rebuilt from the ``policy.pth`` state dict::
 
     mlp_extractor.policy_net.{0,2,...}   Linear layers, hidden activation between
     action_net                           Linear, latent -> 1 (the mean action)
 
-The observation statistics are read from the ``VecNormalize`` pickle with a
-restricted unpickler that builds NumPy arrays and replaces every other class by
-an inert stand-in, so an unavailable gym environment or an SB3 version change
-cannot break loading (and the pickle cannot run arbitrary code).
+The official files are also recognised by content (:data:`KNOWN_POLICY_FILES`,
+SHA-256 of ``model.zip``), because they do not store the velocity scale they were
+trained and run with (V3: 30 rad/s, the older IROS 2024 ``AR_EAPO``: 20 rad/s).
 
 Importing this module loads neither torch nor stable-baselines3; the loading
 functions do.
@@ -31,11 +47,11 @@ functions do.
 from __future__ import annotations
 
 import base64
+import hashlib
 import io
 import json
 import math
 import pickle
-import pickletools
 import re
 import warnings
 import zipfile
@@ -74,7 +90,58 @@ _NEEDED_ENTRIES = ("policy_kwargs", "observation_space", "action_space")
 
 
 class PolicyFileError(ValueError):
-    """A policy file is missing, unreadable or holds an incompatible network."""
+    """A policy file is missing, unreadable, unsafe or holds an incompatible network.
+
+    The message names the file, what was expected and what to do.
+    """
+
+
+@dataclass(frozen=True)
+class KnownPolicy:
+    """An official RealAIGym policy file, recognised by the SHA-256 of its ``model.zip``.
+
+    ``release``: the upstream folder name (``"V3_AR_EAPO"`` or ``"AR_EAPO"``);
+    ``vmax``: the velocity scale [rad/s] upstream runs it with (not stored in the
+    file); ``upstream_path``: the folder in the RealAIGym repository; ``how``:
+    ``"sha256"`` (byte-identical) or ``"folder name"`` (an unrecognised official file
+    in a folder named like the older release).
+    """
+
+    robot: str
+    release: str
+    vmax: float
+    upstream_path: str
+    how: str = "sha256"
+
+    def describe(self) -> str:
+        """One line: which file this is and the velocity scale upstream uses."""
+        how = "" if self.how == "sha256" else f", recognised by its {self.how}"
+        return (
+            f"the official {self.release} policy for the {self.robot} ({self.upstream_path}"
+            f"{how}), which upstream runs at vmax {self.vmax:g} rad/s"
+        )
+
+
+_UPSTREAM = "data/policies/design_C.1/model_1.1"
+#: The official policy files, by SHA-256 of ``model.zip``: the V3 policies of the
+#: simulation stage (run at 30 rad/s) and the older IROS 2024 ones (trained and run
+#: at 20 rad/s by the official ``con_ar_eapo.py`` entries).
+KNOWN_POLICY_FILES: dict[str, KnownPolicy] = {
+    "acc6e478467cbf3be475e30365f20b3119dd6f2614ad27de413ce97518044b8b": KnownPolicy(
+        "pendubot", "V3_AR_EAPO", 30.0, f"{_UPSTREAM}/pendubot/V3_AR_EAPO"
+    ),
+    "c6c6ae2d2776718a0edbdeb2cea5f848b954b4561cfc8df4eb8cd4094d4b5c0d": KnownPolicy(
+        "acrobot", "V3_AR_EAPO", 30.0, f"{_UPSTREAM}/acrobot/V3_AR_EAPO"
+    ),
+    "90a69fb9b029cecf364d0299c576cec673d84600a3c1a159e39f223e6dbf01c0": KnownPolicy(
+        "pendubot", "AR_EAPO", 20.0, f"{_UPSTREAM}/pendubot/AR_EAPO"
+    ),
+    "8f29ba85a06a81f0d8147c39db675a477be9013afb2ae31437f343fd9c5f88f4": KnownPolicy(
+        "acrobot", "AR_EAPO", 20.0, f"{_UPSTREAM}/acrobot/AR_EAPO"
+    ),
+}
+#: Upstream folder names of the older (IROS 2024) policies, trained at 20 rad/s.
+OLDER_RELEASE_FOLDERS: tuple[str, ...] = ("AR_EAPO", "AR-EAPO")
 
 
 @dataclass(frozen=True)
@@ -136,7 +203,8 @@ class LoadedPolicy:
     upstream ``double_pendulum`` package, else ``"sb3"``; ``info`` holds what the
     zip says about itself (SB3 version, policy class, ``num_timesteps``);
     ``training`` what the project's trainer recorded beside it
-    (:func:`read_training_settings`: robot, ``max_velocity``, ``max_torque``).
+    (:func:`read_training_settings`: robot, ``max_velocity``, ``max_torque``);
+    ``known`` the official file it is, if recognised (:func:`identify_policy_file`).
     """
 
     actor: ActorNetwork
@@ -146,6 +214,7 @@ class LoadedPolicy:
     file_format: str
     info: dict[str, Any] = field(default_factory=dict)
     training: dict[str, Any] = field(default_factory=dict)
+    known: KnownPolicy | None = None
 
 
 # -- paths ---------------------------------------------------------------------------
@@ -254,31 +323,142 @@ def _read_raw_data(model_path: Path) -> dict[str, Any]:
                 )
             if "data" not in names:
                 return {}
-            return json.loads(archive.read("data").decode())
+            raw = json.loads(archive.read("data").decode())
     except zipfile.BadZipFile as e:
         raise PolicyFileError(
             f"{model_path} is not a zip file: expected a stable-baselines3 model.zip"
         ) from e
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise PolicyFileError(
+            f"{model_path}: its 'data' entry is not the JSON text stable-baselines3 writes "
+            f"({e}): re-save the policy with SB3's model.save()"
+        ) from e
+    if not isinstance(raw, dict):
+        raise PolicyFileError(
+            f"{model_path}: its 'data' entry is JSON but not an object of named entries: "
+            "re-save the policy with SB3's model.save()"
+        )
+    return raw
+
+
+def _file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def identify_policy_file(model_path: str | Path, file_format: str = "") -> KnownPolicy | None:
+    """The official policy ``model_path`` is, or ``None``.
+
+    Recognised by the SHA-256 of the zip (:data:`KNOWN_POLICY_FILES`, wherever the
+    file lies); an unrecognised file of the official format (``file_format ==
+    "official"``) in a folder named like the older release (:data:`OLDER_RELEASE_FOLDERS`)
+    is taken for that release (``how="folder name"``).
+    """
+    model_path = Path(model_path)
+    known = KNOWN_POLICY_FILES.get(_file_sha256(model_path))
+    if known is not None:
+        return known
+    folder = model_path.parent.name
+    if file_format == "official" and folder in OLDER_RELEASE_FOLDERS:
+        robot = model_path.parent.parent.name
+        return KnownPolicy(robot, "AR_EAPO", 20.0, f"{_UPSTREAM}/{robot}/AR_EAPO", "folder name")
+    return None
+
+
+class _ProbeUnpickler(pickle.Unpickler):
+    """Walks a pickle, recording every global it names; returns inert stand-ins for them.
+
+    No global of the pickle is imported or called, so probing runs none of its code.
+    """
+
+    def __init__(self, data: bytes) -> None:
+        super().__init__(io.BytesIO(data))
+        self.found: list[tuple[str, str]] = []
+
+    def find_class(self, module: str, name: str) -> Any:
+        self.found.append((module, name))
+        return type(name.rpartition(".")[2] or "_", (_Stub,), {"__module__": f"stub:{module}"})
+
+    def persistent_load(self, pid: Any) -> Any:
+        return _Stub()
+
+
+def _pickle_globals(entry: Any) -> list[tuple[str, str]]:
+    """``(module, name)`` of every global a serialized JSON entry's pickle refers to.
+
+    ``[]`` for an entry without a pickle; a pickle that does not parse gives the
+    globals found up to the point where it fails.
+    """
+    if not isinstance(entry, dict) or not isinstance(entry.get(":serialized:"), str):
+        return []
+    try:
+        blob = base64.b64decode(entry[":serialized:"])
+    except ValueError:
+        return []
+    probe = _ProbeUnpickler(blob)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            probe.load()
+    except Exception:  # a truncated or odd pickle: what was found so far is the answer
+        pass
+    return probe.found
+
+
+#: Modules (and builtins) whose functions a policy's pickle has no business calling:
+#: reading a pickle that names one would run a program, touch files or the network.
+_DANGEROUS_MODULES = frozenset(
+    {
+        "os", "posix", "nt", "subprocess", "sys", "shutil", "socket", "importlib", "runpy",
+        "ctypes", "pty", "multiprocessing", "webbrowser", "code", "codeop", "pickle",
+        "marshal", "io", "pathlib", "tempfile", "urllib", "http", "requests", "signal",
+    }
+)  # fmt: skip
+_DANGEROUS_BUILTINS = frozenset(
+    {"exec", "eval", "compile", "__import__", "open", "breakpoint", "input", "setattr",
+     "delattr", "globals", "locals", "vars"}
+)  # fmt: skip
+
+
+def _dangerous(module: str, name: str) -> bool:
+    root = module.split(".")[0]
+    if module in ("builtins", "__builtin__"):
+        return name in _DANGEROUS_BUILTINS
+    return root in _DANGEROUS_MODULES or (
+        root == "numpy" and name.split(".")[-1] in _NUMPY_FILE_FUNCTIONS
+    )
+
+
+_NUMPY_FILE_FUNCTIONS = frozenset(
+    {"save", "savez", "savez_compressed", "savetxt", "load", "loadtxt", "fromfile", "tofile",
+     "memmap", "genfromtxt", "open_memmap"}
+)  # fmt: skip
+
+
+def _dangerous_pickles(raw: dict[str, Any]) -> dict[str, list[str]]:
+    """Entries of the zip's ``data`` whose pickles call something dangerous, and what."""
+    out: dict[str, list[str]] = {}
+    for key, entry in raw.items():
+        calls = sorted({f"{m}.{n}" for m, n in _pickle_globals(entry) if _dangerous(m, n)})
+        if calls:
+            out[key] = calls
+    return out
 
 
 def _class_path(entry: Any) -> str:
     """``module.Class`` of a class pickled by reference in the zip's JSON, or ``""``.
 
-    Read with ``pickletools`` from the opcodes, so nothing is imported or run.
+    Read by probing the pickle (:class:`_ProbeUnpickler`), so nothing is imported or run.
     """
     if not isinstance(entry, dict) or ":serialized:" not in entry:
         return ""
-    try:
-        strings: list[str] = []
-        for op, arg, _ in pickletools.genops(base64.b64decode(entry[":serialized:"])):
-            if op.name == "GLOBAL":  # protocol < 4: "module name"
-                return str(arg).replace(" ", ".")
-            if isinstance(arg, str):
-                strings.append(arg)
-            if op.name == "STACK_GLOBAL" and len(strings) >= 2:
-                return f"{strings[-2]}.{strings[-1]}"
-    except (ValueError, TypeError):
-        pass
+    found = _pickle_globals(entry)
+    if found:
+        module, name = found[0]
+        return f"{module}.{name}"
     return str(entry.get("__module__", ""))
 
 
@@ -289,12 +469,53 @@ def _readable(entry: Any) -> Any:
     return entry
 
 
-def _load_zip(model_path: Path, raw: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``(data, policy_state_dict)`` through SB3, replacing unneeded pickles.
+def _safe_data(raw: dict[str, Any]) -> dict[str, Any]:
+    """The entries the actor needs, from the readable JSON fields only (no pickle decoded)."""
+    data = {key: _readable(raw[key]) for key in _NEEDED_ENTRIES if key in raw}
+    if isinstance(raw.get("num_timesteps"), int):
+        data["num_timesteps"] = raw["num_timesteps"]
+    return data
 
-    Entries the actor needs (``policy_kwargs`` and the spaces) are unpickled when
-    possible; when one of them references an unavailable module, all of them
-    fall back to their readable JSON fields.
+
+def _read_state_dict(model_path: Path) -> dict[str, Any]:
+    """The ``policy.pth`` state dict, read with ``torch.load(weights_only=True)``.
+
+    ``weights_only`` builds tensors and plain containers only: a ``policy.pth``
+    holding any other object is refused (it could run code when unpickled).
+    """
+    import torch
+
+    with zipfile.ZipFile(model_path) as archive:
+        blob = archive.read("policy.pth")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            state = torch.load(io.BytesIO(blob), map_location="cpu", weights_only=True)
+    except Exception as e:  # torch raises UnpicklingError, RuntimeError, ... by cause
+        reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise PolicyFileError(
+            f"refused {model_path}: its policy.pth is not a plain state dict of tensors "
+            f"(torch.load with weights_only=True: {reason}). Loading it fully could run "
+            "code hidden in the file, so it was not loaded: ask its author for a policy "
+            "saved with SB3's model.save(), which holds tensors only"
+        ) from e
+    if not isinstance(state, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()
+    ):
+        raise PolicyFileError(
+            f"{model_path}: policy.pth is not a state dict (a mapping of parameter names "
+            "to tensors), as SB3's model.save() writes it"
+        )
+    return state
+
+
+def _load_zip(model_path: Path, raw: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(data, policy_state_dict)`` through SB3, replacing unneeded pickles (trusted files only).
+
+    Entries the actor needs (``policy_kwargs`` and the spaces) are unpickled with
+    cloudpickle when possible, which runs whatever code they hold; when one of
+    them references an unavailable module, all of them fall back to their
+    readable JSON fields.
     """
     from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -330,14 +551,20 @@ def _kwarg(kwargs: Any, key: str) -> Any:
     return kwargs.get(key) if isinstance(kwargs, dict) else None
 
 
-def _activation_name(value: Any) -> str | None:
-    """``"ReLU"`` from a torch class, or from its JSON text ``"<class '...ReLU'>"``."""
+def _activation_name(value: Any) -> tuple[str, str] | None:
+    """``(module, name)`` of an activation class, or of its JSON text ``"<class 'mod.Name'>"``.
+
+    ``None`` when not given; a bare name (``"ReLU"``) is taken as ``torch.nn``'s.
+    """
     if value is None:
         return None
     if isinstance(value, type):
-        return value.__name__
-    match = re.search(r"([\w]+)'?>?\s*$", str(value).strip())
-    return match.group(1).rstrip("'>") if match else str(value)
+        return value.__module__, value.__name__
+    text = str(value).strip()
+    match = re.fullmatch(r"<class '([\w.]+)'>", text)
+    dotted = match.group(1) if match else text
+    module, _, name = dotted.rpartition(".")
+    return (module or "torch.nn", name)
 
 
 def _space_shape_and_bounds(space: Any) -> tuple[tuple[int, ...] | None, Any, Any]:
@@ -439,7 +666,7 @@ def _actor_from_state_dict(
 
 
 def load_actor_network(
-    model_path: str | Path, *, squash_output: bool | None = None
+    model_path: str | Path, *, squash_output: bool | None = None, trust_pickles: bool = False
 ) -> tuple[ActorNetwork, dict[str, Any]]:
     """The actor of an SB3 ``model.zip`` and what the zip says about itself.
 
@@ -447,14 +674,43 @@ def load_actor_network(
     of the official policy class, SB3's ``squash_output``, or a class of
     :data:`SQUASHED_POLICY_CLASSES`); pass ``True``
     (``tanh``) or ``False`` (clip to ``[-1, 1]``) to override.
+    ``trust_pickles``: ``False`` (default) reads the layout and spaces from the
+    JSON fields and decodes no pickle; ``True`` lets SB3 cloudpickle-decode
+    ``policy_kwargs`` and the spaces (this runs any code they hold, with a
+    ``UserWarning`` saying so): only for files from a source you trust.
     Returns ``(actor, info)``; ``info`` has ``file_format``, ``policy_class``,
-    ``sb3_version``, ``num_timesteps`` and ``net_arch`` where the file has them.
+    ``sb3_version``, ``num_timesteps``, ``net_arch``, ``trust_pickles`` and
+    ``dangerous_pickles`` (entry -> what its pickle would call, for entries that
+    name e.g. ``builtins.exec`` or ``os.system``; they were not decoded).
     """
     model_path = Path(model_path)
     if not model_path.is_file():
         raise PolicyFileError(f"missing policy file {model_path}: expected an SB3 {MODEL_FILE}")
     raw = _read_raw_data(model_path)
-    data, state = _load_zip(model_path, raw)
+    dangerous = _dangerous_pickles(raw)
+    if trust_pickles:
+        calls = sorted({c for v in dangerous.values() for c in v})
+        warnings.warn(
+            f"trust_pickles=True: decoding the pickled entries {', '.join(_NEEDED_ENTRIES)} "
+            f"of {model_path} with cloudpickle, which runs any code they hold; do this only "
+            "for files from a source you trust"
+            + (f" (this one would call {', '.join(calls)})" if calls else ""),
+            UserWarning,
+            stacklevel=2,
+        )
+        _read_state_dict(model_path)  # SB3 reads it with weights_only too: the clear error
+        data, state = _load_zip(model_path, raw)
+    else:
+        if dangerous:
+            what = "; ".join(f"{k}: {', '.join(v)}" for k, v in sorted(dangerous.items()))
+            warnings.warn(
+                f"{model_path} holds pickles that would run code when decoded ({what}). "
+                "They were not decoded (safe loading reads the JSON fields and the tensors "
+                "only); do not load this file with trust_pickles=True",
+                UserWarning,
+                stacklevel=2,
+            )
+        data, state = _safe_data(raw), _read_state_dict(model_path)
     kwargs = data.get("policy_kwargs") or {}
 
     policy_class = _class_path(raw.get("policy_class"))
@@ -463,6 +719,8 @@ def load_actor_network(
         "policy_class": policy_class,
         "num_timesteps": data.get("num_timesteps"),
         "net_arch": _kwarg(kwargs, "net_arch"),
+        "trust_pickles": bool(trust_pickles),
+        "dangerous_pickles": dangerous,
     }
     with zipfile.ZipFile(model_path) as archive:
         if "_stable_baselines3_version" in archive.namelist():
@@ -472,11 +730,14 @@ def load_actor_network(
     if act_value is None:
         act_value = _kwarg(kwargs, "activation_fn")
     # SB3's ActorCriticPolicy (and the upstream policy) default to Tanh
-    act_name = _activation_name(act_value) or "Tanh"
-    if act_name not in ACTIVATIONS:
+    act_module, act_name = _activation_name(act_value) or ("torch.nn", "Tanh")
+    if act_name not in ACTIVATIONS or not (
+        act_module == "torch.nn" or act_module.startswith("torch.nn.")
+    ):
         raise PolicyFileError(
-            f"incompatible network in {model_path}: hidden activation {act_name} is not "
-            f"supported; expected one of {', '.join(ACTIVATIONS)}"
+            f"incompatible network in {model_path}: hidden activation "
+            f"{act_module}.{act_name} is not supported; expected one of torch.nn's "
+            f"{', '.join(ACTIVATIONS)}"
         )
     if squash_output is None:
         squash_output = policy_class in SQUASHED_POLICY_CLASSES or bool(
@@ -547,17 +808,36 @@ _SAFE_BUILTINS = frozenset(
 )
 
 
+#: The NumPy globals a pickled ``VecNormalize`` needs to rebuild its arrays and
+#: scalars (``numpy.core`` spellings of NumPy 1.x are mapped to ``numpy._core``).
+#: Nothing else of NumPy is callable from the pickle (``numpy.save`` would write files).
+_NUMPY_RECONSTRUCTORS = frozenset(
+    {
+        ("numpy", "ndarray"),
+        ("numpy", "dtype"),
+        ("numpy._core.multiarray", "_reconstruct"),
+        ("numpy._core.multiarray", "scalar"),
+        ("numpy._core.numeric", "_frombuffer"),
+    }
+)
+
+
 class _StatsUnpickler(pickle.Unpickler):
-    """Builds NumPy arrays and dtypes for real, every other class as a ``_Stub``."""
+    """Builds NumPy arrays and dtypes for real, every other class or function as a ``_Stub``.
+
+    Real globals: :data:`_NUMPY_RECONSTRUCTORS`, a few inert builtin types
+    (:data:`_SAFE_BUILTINS`), ``copyreg._reconstructor`` and
+    ``collections.OrderedDict``; calling a stub builds an inert object, so the
+    pickle runs no code of its own.
+    """
 
     _stubs: ClassVar[dict[tuple[str, str], type]] = {}
 
     def find_class(self, module: str, name: str) -> Any:
         if module == "numpy.core" or module.startswith("numpy.core."):
             module = "numpy._core" + module[len("numpy.core") :]
-        is_numpy = module == "numpy" or module.startswith("numpy._core")
         if (
-            is_numpy
+            (module, name) in _NUMPY_RECONSTRUCTORS
             or (module == "builtins" and name in _SAFE_BUILTINS)
             or (module == "copyreg" and name == "_reconstructor")
             or (module == "collections" and name == "OrderedDict")
@@ -572,6 +852,9 @@ class _StatsUnpickler(pickle.Unpickler):
         if key not in self._stubs:
             self._stubs[key] = type(name, (_Stub,), {"__module__": f"stub:{module}"})
         return self._stubs[key]
+
+    def persistent_load(self, pid: Any) -> Any:
+        return _Stub()
 
 
 def load_obs_normalization(vec_normalize_path: str | Path) -> ObsNormalization:
@@ -629,15 +912,20 @@ def load_policy(
     *,
     vec_normalize: str | Path | None = None,
     squash_output: bool | None = None,
+    trust_pickles: bool = False,
 ) -> LoadedPolicy:
-    """Load an AR-EAPO actor and its observation statistics.
+    """Load an AR-EAPO actor and its observation statistics, running no code of the files.
 
     ``path``: a folder with ``model.zip`` and ``vec_normalize_env.pkl``, or a zip
     with ``vec_normalize_env.pkl`` beside it (``vec_normalize`` overrides that).
-    ``squash_output``: see :func:`load_actor_network`.
+    ``squash_output``, ``trust_pickles``: see :func:`load_actor_network` (the
+    statistics pickle is always read with the restricted unpickler).
+    Raises :class:`PolicyFileError` for missing, corrupt, unsafe or incompatible files.
     """
     model_path, vec_path = resolve_policy_files(path, vec_normalize)
-    actor, info = load_actor_network(model_path, squash_output=squash_output)
+    actor, info = load_actor_network(
+        model_path, squash_output=squash_output, trust_pickles=trust_pickles
+    )
     obs_norm = load_obs_normalization(vec_path)
     return LoadedPolicy(
         actor=actor,
@@ -647,4 +935,5 @@ def load_policy(
         file_format=info["file_format"],
         info=info,
         training=read_training_settings(model_path),
+        known=identify_policy_file(model_path, info["file_format"]),
     )

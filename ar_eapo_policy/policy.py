@@ -14,11 +14,23 @@ the torques ``u = [tau1, tau2]`` [Nm], as the official AR-EAPO controller does:
    acrobot: joint 2), exactly 0 on the passive joint.
 
 ``vmax`` is not stored in the policy files: it is a setting, and the official
-simulation stage used :data:`V3_SIMULATION_VMAX` (30 rad/s) for the V3 policies.
+simulation stage used :data:`V3_SIMULATION_VMAX` (30 rad/s) for the V3 policies
+(the older IROS 2024 ones were trained and run at 20 rad/s).
 
-:class:`ArEapoPolicy` is the NumPy face (pure NumPy at call time, tens of
-microseconds per state); :func:`jax_actor_action` with :class:`JaxActorParams`
-is the same function in JAX, for states of shape ``(4,)`` or ``(..., 4)``, under
+:class:`ArEapoPolicy` is the NumPy face. Its arithmetic is a setting, ``dtype``:
+
+* ``"float64"``: pure NumPy float64 at call time (tens of microseconds per state),
+  the exact function of the file's weights;
+* ``"float32"``: upstream's arithmetic, as the official ``AR_EAPOController``
+  runs it through SB3's ``predict``: the float64 observation rounded to float32,
+  the layers in torch float32 on one ``(1, 4)`` sample (torch's CPU kernels),
+  ``tanh``, then SB3's ``unscale_action`` (``fl32(a + 1) - 1``) and the torque in
+  float64. It reproduces the upstream controller's torques bit for bit when torch
+  runs the same kernels (tested with MKL's SSE4.2 code path forced), and to
+  float32 rounding (< 1e-4 Nm) with any other kernel.
+
+:func:`jax_actor_action` with :class:`JaxActorParams` is the float64 function in
+JAX (in the params' dtype), for states of shape ``(4,)`` or ``(..., 4)``, under
 ``jit``, ``vmap`` and inside ``lax.scan``.
 """
 
@@ -40,6 +52,8 @@ ACTUATED_JOINT: dict[str, int] = {"pendubot": 0, "acrobot": 1}
 V3_SIMULATION_VMAX = 30.0
 #: Torque limit of the actuated joint in the simulation stage [Nm].
 DEFAULT_TORQUE_LIMIT = 6.0
+#: Arithmetic of :class:`ArEapoPolicy` (see the module docstring).
+DTYPES: tuple[str, ...] = ("float32", "float64")
 
 #: Hidden activations, in the order of ``JaxActorParams.activation`` codes.
 HIDDEN_ACTIVATIONS: tuple[str, ...] = ("relu", "tanh", "elu")
@@ -89,6 +103,20 @@ def check_torque_limit(torque_limit: Any) -> float:
     if not (math.isfinite(value) and value >= 0.0):
         raise ValueError(f"torque_limit must be finite and >= 0 Nm, got {torque_limit!r}")
     return value
+
+
+def check_dtype(dtype: Any) -> str:
+    """``"float32"`` or ``"float64"`` (a NumPy dtype of those is accepted), else a helpful error."""
+    try:
+        name = np.dtype(dtype).name if not isinstance(dtype, str) else dtype.strip().lower()
+    except TypeError:
+        name = str(dtype)
+    if name not in DTYPES:
+        raise ValueError(
+            f"dtype must be one of {', '.join(DTYPES)}, got {dtype!r} (float32: upstream's "
+            "torch arithmetic, float64: the exact NumPy actor)"
+        )
+    return name
 
 
 def _check_state(x: Any) -> np.ndarray:
@@ -188,8 +216,9 @@ class ArEapoPolicy:
     """A loaded AR-EAPO policy for one robot: ``policy(x) -> u``.
 
     ``policy(x)`` takes ``x`` of shape ``(4,)`` [rad, rad, rad/s, rad/s] (or
-    ``(..., 4)``) and returns the torques ``(2,)`` (or ``(..., 2)``) [Nm], in pure
-    NumPy float64 (the weights are the file's float32 values).
+    ``(..., 4)``) and returns the torques ``(2,)`` (or ``(..., 2)``) [Nm], float64
+    arrays, computed in the arithmetic ``dtype`` names (the weights are the
+    file's float32 values).
 
     Args:
         loaded: the files, from :func:`ar_eapo_policy.loader.load_policy`.
@@ -198,6 +227,10 @@ class ArEapoPolicy:
             files do not store it (:data:`V3_SIMULATION_VMAX` for the official V3
             policies in the simulation stage).
         torque_limit: torque of the actuated joint at action 1 [Nm].
+        dtype: ``"float64"`` (exact NumPy actor) or ``"float32"`` (upstream's torch
+            float32 arithmetic, one state at a time; needs torch). A batch
+            ``(..., 4)`` in float32 is evaluated state by state, so it equals the
+            single-state calls.
     """
 
     def __init__(
@@ -207,11 +240,13 @@ class ArEapoPolicy:
         *,
         vmax: float,
         torque_limit: float = DEFAULT_TORQUE_LIMIT,
+        dtype: str = "float64",
     ) -> None:
         self.loaded = loaded
         self.robot = check_robot(robot)
         self.vmax = check_vmax(vmax)
         self.torque_limit = check_torque_limit(torque_limit)
+        self.dtype = check_dtype(dtype)
         self.actuated_joint = ACTUATED_JOINT[self.robot]
         actor = loaded.actor
         norm = loaded.obs_norm
@@ -235,6 +270,9 @@ class ArEapoPolicy:
         self._last_bias = float(self._biases[-1][0])
         self._mean_f = tuple(float(v) for v in self._mean)
         self._std_f = tuple(float(v) for v in self._std)
+        self._torch: Any = None
+        if self.dtype == "float32":
+            self._torch = _TorchFloat32Actor(self._weights, self._biases, self._activation)
 
     @classmethod
     def from_path(
@@ -245,13 +283,20 @@ class ArEapoPolicy:
         vmax: float,
         torque_limit: float = DEFAULT_TORQUE_LIMIT,
         vec_normalize: str | Path | None = None,
+        dtype: str = "float64",
+        trust_pickles: bool = False,
     ) -> ArEapoPolicy:
-        """Load the policy at ``path`` (a folder or a ``model.zip``, see ``load_policy``)."""
+        """Load the policy at ``path`` (a folder or a ``model.zip``, see ``load_policy``).
+
+        ``trust_pickles``: let SB3 decode the zip's pickles (runs their code; only
+        for trusted files), see :func:`ar_eapo_policy.loader.load_actor_network`.
+        """
         check_robot(robot)
         check_vmax(vmax)
         check_torque_limit(torque_limit)
-        loaded = load_policy(path, vec_normalize=vec_normalize)
-        return cls(loaded, robot, vmax=vmax, torque_limit=torque_limit)
+        check_dtype(dtype)
+        loaded = load_policy(path, vec_normalize=vec_normalize, trust_pickles=trust_pickles)
+        return cls(loaded, robot, vmax=vmax, torque_limit=torque_limit, dtype=dtype)
 
     @property
     def path(self) -> Path:
@@ -265,6 +310,11 @@ class ArEapoPolicy:
 
     def action(self, x: Any) -> np.ndarray:
         """Deterministic action in ``[-1, 1]``, shape ``(..., 1)``, of states ``(..., 4)``."""
+        if self._torch is not None:
+            x = _check_state(x)
+            flat = x.reshape(-1, 4)
+            a = np.array([self._single_action(xi) for xi in flat], dtype=np.float64)
+            return a.reshape(*x.shape[:-1], 1)
         h = self.observation(x)
         for w, b in zip(self._weights[:-1], self._biases[:-1], strict=True):
             h = _np_activation(self._activation, h @ w + b)
@@ -296,12 +346,13 @@ class ArEapoPolicy:
             min(max(dq1, -v), v) / v,
             min(max(dq2, -v), v) / v,
         )
-        h = np.array(
-            [
-                min(max((o - m) / s, -c), c)
-                for o, m, s in zip(raw, self._mean_f, self._std_f, strict=True)
-            ]
-        )
+        obs = [
+            min(max((o - m) / s, -c), c)
+            for o, m, s in zip(raw, self._mean_f, self._std_f, strict=True)
+        ]
+        if self._torch is not None:
+            return self._torch.action(obs, self._squash)
+        h = np.array(obs)
         for w, b, buf in zip(self._rows, self._biases, self._buffers, strict=False):
             np.dot(w, h, out=buf)
             buf += b
@@ -341,13 +392,18 @@ class ArEapoPolicy:
         )
 
     def settings(self) -> dict[str, Any]:
-        """Plain settings (for YAML): policy files, robot, vmax, torque limit."""
+        """Plain settings (for YAML): policy files, robot, vmax, torque limit, dtype,
+        whether the zip's pickles were trusted, and which official file it is (or ``None``)."""
+        known = self.loaded.known
         return {
             "policy": str(self.loaded.model_path),
             "vec_normalize": str(self.loaded.vec_normalize_path),
             "robot": self.robot,
             "vmax": self.vmax,
             "torque_limit": self.torque_limit,
+            "dtype": self.dtype,
+            "trust_pickles": bool(self.loaded.info.get("trust_pickles", False)),
+            "known_policy": None if known is None else f"{known.release} ({known.robot})",
         }
 
     def __repr__(self) -> str:
@@ -355,5 +411,68 @@ class ArEapoPolicy:
         return (
             f"ArEapoPolicy({self.robot}, {self.loaded.file_format} {sizes} "
             f"{self.loaded.actor.hidden_activation}, vmax={self.vmax}, "
-            f"torque_limit={self.torque_limit}, path={self.loaded.model_path})"
+            f"torque_limit={self.torque_limit}, dtype={self.dtype}, "
+            f"path={self.loaded.model_path})"
         )
+
+
+class _TorchFloat32Actor:
+    """The actor layers in torch float32, run as SB3's ``predict`` runs them upstream.
+
+    Weights in ``nn.Linear``'s layout ``(out, in)``, contiguous, so that
+    ``torch.nn.functional.linear`` on a ``(1, n_in)`` sample selects the kernel
+    SB3's policy network uses; no autograd (the tensors require no gradient).
+    Each call runs on one torch thread (the thread count is restored after it):
+    on a busy 2-core machine a 2-thread ``(1, 256) x (256, 256)`` product took
+    7 ms instead of 33 us, and the thread count does not change a one-sample
+    result (tested).
+    """
+
+    def __init__(
+        self, weights: tuple[np.ndarray, ...], biases: tuple[np.ndarray, ...], activation: str
+    ) -> None:
+        import torch
+
+        self._torch = torch
+        self._linear = torch.nn.functional.linear
+        self._layers = tuple(
+            (
+                torch.from_numpy(np.ascontiguousarray(w.T, dtype=np.float32)),
+                torch.from_numpy(np.ascontiguousarray(b, dtype=np.float32)),
+            )
+            for w, b in zip(weights, biases, strict=True)
+        )
+        self._hidden = {
+            "relu": torch.relu,
+            "tanh": torch.tanh,
+            "elu": torch.nn.functional.elu,
+        }[activation]
+
+    def action(self, obs: list[float], squash: bool) -> float:
+        """Action of one normalised float64 observation (4 floats), as upstream computes it.
+
+        ``squash``: ``tanh`` then SB3's ``unscale_action`` for the bounds [-1, 1]
+        (``-1 + 0.5 * (a + 1) * 2`` with ``a + 1`` rounded to float32, as NumPy does
+        for a float32 action); else the mean action clipped to [-1, 1] (SB3's
+        ``predict`` for a plain Gaussian policy).
+        """
+        torch = self._torch
+        threads = torch.get_num_threads()
+        if threads != 1:
+            torch.set_num_threads(1)
+        try:
+            h = torch.tensor([obs], dtype=torch.float32)  # SB3: normalize_obs(...).astype(f32)
+            last = len(self._layers) - 1
+            for i, (w, b) in enumerate(self._layers):
+                h = self._linear(h, w, b)
+                if i < last:
+                    h = self._hidden(h)
+            out = float((torch.tanh(h) if squash else h)[0, 0].item())
+        finally:
+            if threads != 1:
+                torch.set_num_threads(threads)
+        if squash:
+            return float(np.float32(out) + np.float32(1.0)) * 0.5 * 2.0 - 1.0
+        if math.isnan(out):
+            return out
+        return min(max(out, -1.0), 1.0)

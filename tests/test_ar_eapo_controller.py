@@ -34,19 +34,102 @@ def fixture(robot: str) -> dict[str, np.ndarray]:
     return dict(np.load(shared_file("reference", f"ar_eapo_{robot}_V3_AR_EAPO_actions.npz")))
 
 
+#: Float32 rounding bound of the actor's torque over kernels [Nm]: see test_ar_eapo_loader.
+FLOAT32_BOUND_NM = 1e-4
+
+
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_registry_controller_gives_fixture_torques(robot: str) -> None:
+    """Default arithmetic float32 (upstream's, bit for bit against SB3's predict in
+    test_ar_eapo_loader): within float32 rounding of the fixture on any CPU; the
+    float64 option within the fixture's own rounding (2e-5 Nm, CPU-independent)."""
     data = fixture(robot)
     controller = make_controller("ar-eapo", robot, policy=str(official_dir(robot)), seed=0)
     assert isinstance(controller, ArEapoController)
     assert controller.policy.vmax == 30.0 and controller.policy.torque_limit == 6.0
+    assert controller.policy.dtype == "float32" == controller.settings()["dtype"]
     controller.init()
     u = np.array([controller.get_control_output(x, t=0.002 * i) for i, x in enumerate(data["x"])])
-    # float32 rounding of the upstream torques: see test_ar_eapo_loader
-    np.testing.assert_allclose(u, data["u"], rtol=0, atol=2e-5)
+    np.testing.assert_allclose(u, data["u"], rtol=0, atol=2 * FLOAT32_BOUND_NM)
     u_ = np.array([controller.get_control_output_(x, None) for x in data["x"]])
     np.testing.assert_array_equal(u_, u)
     assert u_.shape == (500, 2)
+    exact = make_controller(
+        "ar-eapo", robot, policy=str(official_dir(robot)), overrides=["dtype=float64"]
+    )
+    assert exact.policy.dtype == "float64"
+    u64 = np.array([exact.get_control_output_(x) for x in data["x"]])
+    np.testing.assert_allclose(u64, data["u"], rtol=0, atol=2e-5)
+    assert np.abs(u - u64).max() < FLOAT32_BOUND_NM
+    assert controller.settings() != exact.settings()  # the arithmetic is in the fingerprint
+
+
+def test_iros2024_policy_runs_at_vmax_20_unless_set(tmp_path: Path) -> None:
+    """The older official policy (trained at 20 rad/s) is recognised by content: vmax 20
+    unless set, recorded in the settings and the saved file; a mismatching explicit
+    vmax warns; the VIMPPI warm start takes the same value."""
+    import warnings
+
+    import jax.numpy as jnp
+
+    from vimppi_controller.warm_start import load_warm_params
+
+    older = shared_file("models", "ar_eapo_iros2024", "acrobot", "model.zip").parent
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning for the recognised file's own value
+        controller = make_ar_eapo_controller("acrobot", policy=older)
+        explicit = make_ar_eapo_controller("acrobot", policy=older, overrides=["vmax=20"])
+        v3 = make_ar_eapo_controller("acrobot", policy=official_dir("acrobot"))
+    assert controller.policy.vmax == 20.0 == explicit.policy.vmax
+    assert "AR_EAPO" in controller.vmax_source and "vmax 20" in controller.vmax_source
+    assert controller.settings()["known_policy"] == "AR_EAPO (acrobot)"
+    assert v3.policy.vmax == 30.0 and v3.settings()["known_policy"] == "V3_AR_EAPO (acrobot)"
+    controller.save(tmp_path / "run")
+    text = (tmp_path / "run" / SETTINGS_FILE).read_text()
+    assert text.startswith("# vmax 20 rad/s: the official AR_EAPO policy for the acrobot")
+    again = make_ar_eapo_controller("acrobot", config=tmp_path / "run" / SETTINGS_FILE)
+    assert again.settings() == controller.settings()
+    with pytest.warns(UserWarning, match=r"AR_EAPO policy for the acrobot.*set vmax=20"):
+        fast = make_ar_eapo_controller("acrobot", policy=older, overrides=["vmax=30"])
+    assert fast.policy.vmax == 30.0
+    warm = load_warm_params("ar_eapo", "acrobot", str(older), None, jnp.float64)
+    assert float(warm.vmax) == 20.0
+    with pytest.raises(PolicyFileError, match=r"for the pendubot.*not a policy for the acrobot"):
+        make_ar_eapo_controller("acrobot", policy=official_dir("pendubot"))
+
+
+def test_unrecognised_official_file_warns_about_vmax(tmp_path: Path) -> None:
+    import zipfile
+
+    src = official_dir("pendubot") / "model.zip"
+    dst = tmp_path / "mine" / "model.zip"
+    dst.parent.mkdir()
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for name in zin.namelist():
+            zout.writestr(name, b"edited" if name == "system_info.txt" else zin.read(name))
+    (dst.parent / "vec_normalize_env.pkl").write_bytes(
+        (official_dir("pendubot") / "vec_normalize_env.pkl").read_bytes()
+    )
+    with pytest.warns(UserWarning, match=r"does not recognise.*vmax 30.*IROS 2024.*need 20"):
+        controller = make_ar_eapo_controller("pendubot", policy=dst.parent)
+    assert controller.policy.vmax == 30.0 and "unrecognised" in controller.vmax_source
+    assert controller.settings()["known_policy"] is None
+
+
+def test_dtype_and_trust_pickles_settings() -> None:
+    folder = official_dir("pendubot")
+    with pytest.warns(UserWarning, match="trust_pickles=True"):
+        trusted = make_ar_eapo_controller(
+            "pendubot", policy=folder, overrides=["trust_pickles=yes"]
+        )
+    assert trusted.settings()["trust_pickles"] is True
+    assert make_ar_eapo_controller("pendubot", policy=folder).settings()["trust_pickles"] is False
+    for bad, match in [
+        (["dtype=float16"], "dtype must be one of float32, float64"),
+        (["trust_pickles=maybe"], "trust_pickles must be true or false"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            make_ar_eapo_controller("pendubot", policy=folder, overrides=bad)
 
 
 def test_overrides_set_vmax_and_torque_limit() -> None:
@@ -64,7 +147,8 @@ def test_overrides_set_vmax_and_torque_limit() -> None:
         rtol=0,
         atol=1e-12,
     )
-    slow = make_ar_eapo_controller(robot, policy=official_dir(robot), overrides=["vmax=20"])
+    with pytest.warns(UserWarning, match="upstream runs at vmax 30"):
+        slow = make_ar_eapo_controller(robot, policy=official_dir(robot), overrides=["vmax=20"])
     assert slow.policy.vmax == 20.0
     for bad, match in [
         (["vmax=0"], "vmax"),
@@ -80,16 +164,18 @@ def test_overrides_set_vmax_and_torque_limit() -> None:
 def test_save_writes_settings_that_load_back(tmp_path: Path) -> None:
     robot = "acrobot"
     data = fixture(robot)
-    controller = make_ar_eapo_controller(
-        robot, policy=official_dir(robot) / "model.zip", overrides=["vmax=25"]
-    )
+    with pytest.warns(UserWarning, match="upstream runs at vmax 30"):
+        controller = make_ar_eapo_controller(
+            robot, policy=official_dir(robot) / "model.zip", overrides=["vmax=25"]
+        )
     controller.save(tmp_path / "run")
     settings = yaml.safe_load((tmp_path / "run" / SETTINGS_FILE).read_text())
     assert settings["controller"] == "ar-eapo"
     assert settings["robot"] == robot
     assert settings["vmax"] == 25.0 and settings["torque_limit"] == 6.0
     assert Path(settings["policy"]) == (official_dir(robot) / "model.zip").resolve()
-    again = make_ar_eapo_controller(robot, config=tmp_path / "run" / SETTINGS_FILE)
+    with pytest.warns(UserWarning, match="upstream runs at vmax 30"):
+        again = make_ar_eapo_controller(robot, config=tmp_path / "run" / SETTINGS_FILE)
     assert again.settings() == controller.settings()
     x = data["x"][:20]
     np.testing.assert_array_equal(
@@ -174,10 +260,13 @@ def test_projects_trainer_format(tmp_path: Path) -> None:
     assert loaded.file_format == "sb3" and loaded.actor.squash_output
     assert controller.policy.vmax == 20.0 and controller.policy.torque_limit == 5.0
     x = rng.uniform(-15.0, 15.0, (64, 4))
-    actions, _ = model.predict(vec.normalize_obs(observation(x, 20.0)), deterministic=True)
+    # one state per predict call, as the official controller calls it: the float32
+    # controller is the same arithmetic on any CPU, bit for bit
+    obs = vec.normalize_obs(observation(x, 20.0))
+    actions = np.array([model.predict(o, deterministic=True)[0] for o in obs])
     assert np.any((np.abs(actions) > 0.3) & (np.abs(actions) < 0.999))
     u = np.array([controller.get_control_output_(xi) for xi in x])
-    np.testing.assert_allclose(u[:, 0], 5.0 * actions[:, 0], rtol=0, atol=1e-5)
+    np.testing.assert_array_equal(u[:, 0], 5.0 * actions[:, 0])
     assert np.all(u[:, 1] == 0.0)
     with pytest.raises(PolicyFileError, match="trained for the pendubot"):
         make_ar_eapo_controller("acrobot", policy=out)

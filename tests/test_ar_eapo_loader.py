@@ -98,47 +98,150 @@ def test_obs_statistics_equal_sb3_unpickling(official) -> None:
     assert norm.epsilon == vec.epsilon and norm.clip_obs == vec.clip_obs
 
 
-def test_loaded_network_reproduces_upstream_torques(official) -> None:
-    """The loaded weights and statistics, run as upstream runs them (torch float32,
-    one sample, one thread), give the fixture's torques to 1e-5 Nm (3.6e-7 here).
+#: Bound on the float32 rounding of the actor's torque [Nm], whatever the kernel.
+#: Measured on the Intel Xeon (AVX-512) project machine over 27 float32 evaluations
+#: of the 500 fixture states: torch ``F.linear`` on one sample and on batches of 2, 7,
+#: 64 and 500, ``matmul`` on a transposed copy and ``mv``, at 1 and 2 threads, with
+#: mkldnn on and off, and MKL's AVX-512, AVX2 and SSE4.2 code paths
+#: (``MKL_ENABLE_INSTRUCTIONS``); NumPy float32 (OpenBLAS) gemv and gemm; sequential,
+#: reversed and pairwise summation written out; JAX/XLA float32. The largest distance
+#: from the float64 actor: 6.4e-5 Nm (pendubot, XLA, which also scales the observation
+#: in float32; torch alone 5.0e-5), acrobot 1.8e-5; the fixture (upstream, another CPU)
+#: 1.4e-5. The bound leaves a margin of 1.6 over the worst of them.
+FLOAT32_BOUND_NM = 1e-4
 
-    Float32 results depend on the kernel: a transposed weight layout or another
-    thread count moves them by up to 5e-5 Nm; the float64 test below does not.
+
+def _sb3_predict_torques(policy: ArEapoPolicy, x: np.ndarray) -> np.ndarray:
+    """Upstream's arithmetic run by SB3 itself: the official controller's steps.
+
+    The loaded weights in an SB3 ``ActorCriticPolicy`` with a squashed Gaussian
+    (the project's ``AREAPOPolicy``, 256 x 256 ReLU like the official class), the
+    observation normalised as ``VecNormalize.normalize_obs`` does (float64, then
+    float32), one state per ``predict(deterministic=True)`` call, times the torque.
     """
-    robot, policy, data = official
+    from gymnasium import spaces
+
+    from ar_eapo_policy.algorithm import AREAPOPolicy
+
+    net = AREAPOPolicy(
+        spaces.Box(-1.0, 1.0, (4,), np.float64),
+        spaces.Box(-1.0, 1.0, (1,), np.float64),
+        lambda _: 0.0,
+        net_arch={"pi": [256, 256], "vf": [8]},
+    )
     actor = policy.loaded.actor
-    # nn.Linear's layout: (out, in), contiguous (the strides select the float32 kernel)
-    layers = [
-        (
-            torch.from_numpy(np.ascontiguousarray(w.T, dtype=np.float32)),
-            torch.from_numpy(b.astype(np.float32)),
-        )
-        for w, b in zip(actor.weights, actor.biases, strict=True)
-    ]
+    state = {}
+    for i, (w, b) in enumerate(zip(actor.weights, actor.biases, strict=True)):
+        name = _ACTOR_KEYS[i] if i < len(actor.weights) - 1 else "action_net"
+        state[f"{name}.weight"] = torch.from_numpy(np.ascontiguousarray(w.T, dtype=np.float32))
+        state[f"{name}.bias"] = torch.from_numpy(b.astype(np.float32))
+    missing = net.load_state_dict(state, strict=False)
+    assert not missing.unexpected_keys
+    norm = policy.loaded.obs_norm
+    obs = np.clip(
+        (scale_observation(x, policy.vmax) - norm.mean) / np.sqrt(norm.var + norm.epsilon),
+        -norm.clip_obs,
+        norm.clip_obs,
+    ).astype(np.float32)
+    actions = np.array([net.predict(o, deterministic=True)[0] for o in obs])
+    return policy.torque_limit * actions[:, 0]
+
+
+_ACTOR_KEYS = ("mlp_extractor.policy_net.0", "mlp_extractor.policy_net.2")
+
+
+def test_float32_path_is_sb3_predict_bit_for_bit(official) -> None:
+    """The float32 actor is upstream's arithmetic: SB3's own predict, on this CPU's
+    kernels, gives the same bits (so this holds on any CPU), and both lie within the
+    kernel bound of the float64 actor, as the fixture (upstream's, another CPU) does."""
+    robot, policy, data = official
+    joint = 1 - PASSIVE[robot]
+    f32 = ArEapoPolicy(
+        policy.loaded, robot, vmax=policy.vmax, torque_limit=policy.torque_limit, dtype="float32"
+    )
+    x = data["x"]
+    u32 = np.array([f32(xi) for xi in x])
+    np.testing.assert_array_equal(u32[:, joint], _sb3_predict_torques(policy, x))
+    assert np.all(u32[:, PASSIVE[robot]] == 0.0)
+    np.testing.assert_array_equal(f32(x), u32)  # a batch is evaluated state by state
+    # the torch thread count does not change a one-sample result
     threads = torch.get_num_threads()
-    torch.set_num_threads(1)
+    torch.set_num_threads(2 if threads == 1 else 1)
     try:
-        u = []
-        with torch.no_grad():
-            for obs in policy.observation(data["x"]):
-                h = torch.as_tensor(obs[None]).float()
-                for i, (w, b) in enumerate(layers):
-                    h = torch.nn.functional.linear(h, w, b)
-                    h = torch.relu(h) if i < len(layers) - 1 else torch.tanh(h)
-                u.append(float(h[0, 0]) * policy.torque_limit)
+        np.testing.assert_array_equal(np.array([f32(xi) for xi in x[:50]]), u32[:50])
     finally:
         torch.set_num_threads(threads)
-    joint = 1 - PASSIVE[robot]
-    np.testing.assert_allclose(np.array(u), data["u"][:, joint], rtol=0, atol=1e-5)
+    assert torch.get_num_threads() == threads  # each call restores it
+
+    u64 = policy(x)[:, joint]
+    err32, err_fixture = np.abs(u32[:, joint] - u64), np.abs(data["u"][:, joint] - u64)
+    assert err32.max() < FLOAT32_BOUND_NM, f"{robot}: float32 off by {err32.max():.2e} Nm"
+    assert err_fixture.max() < FLOAT32_BOUND_NM
+    assert err32.max() > 1e-7  # it really is float32 arithmetic
+    np.testing.assert_allclose(u32, data["u"], rtol=0, atol=2 * FLOAT32_BOUND_NM)
+
+
+_FORCED_KERNEL_SCRIPT = """
+import json, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from ar_eapo_policy.policy import ArEapoPolicy
+out = {}
+for robot, folder, fixture in json.loads(sys.argv[2]):
+    data = np.load(fixture)
+    p = ArEapoPolicy.from_path(folder, robot, vmax=float(data["max_velocity"]),
+                               torque_limit=float(data["max_torque"]), dtype="float32")
+    u = np.array([p(x) for x in data["x"]])
+    out[robot] = [float(np.abs(u - data["u"]).max()), int((u == data["u"]).all(1).sum())]
+print(json.dumps(out))
+"""
+
+
+def test_float32_path_reproduces_the_fixture_bit_for_bit_on_the_fixtures_kernel() -> None:
+    """With MKL's SSE4.2 code path forced (the kernel the upstream fixture was made
+    with; the same instructions on every x86-64 CPU), the float32 controller path gives
+    the upstream controller's torques exactly, all 500 states of both robots."""
+    import json
+    import platform
+    import subprocess
+    import sys
+
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        pytest.skip(f"MKL's SSE4.2 code path exists on x86-64 only, not {platform.machine()}")
+    if not torch.backends.mkl.is_available():
+        pytest.skip("this torch build does not use MKL, whose SSE4.2 kernel made the fixture")
+    jobs = [
+        [
+            r,
+            str(official_dir(r)),
+            str(shared_file("reference", f"ar_eapo_{r}_V3_AR_EAPO_actions.npz")),
+        ]
+        for r in ROBOTS
+    ]
+    env = {**__import__("os").environ, "MKL_ENABLE_INSTRUCTIONS": "SSE4_2"}
+    root = str(Path(__file__).resolve().parents[1])
+    proc = subprocess.run(
+        [sys.executable, "-c", _FORCED_KERNEL_SCRIPT, root, json.dumps(jobs)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    for robot in ROBOTS:
+        max_err, exact = result[robot]
+        assert exact == 500 and max_err == 0.0, f"{robot}: {exact}/500 exact, max {max_err:.2e}"
 
 
 def test_numpy_policy_reproduces_fixture(official) -> None:
-    """Float64 NumPy against the upstream float32 torch torques.
+    """Float64 NumPy against the upstream float32 torch torques (CPU-independent:
+    float64 rounding is 1e-15 Nm here, the distance is the fixture's own rounding).
 
     The fixture carries float32 rounding of the 256-wide layers (upstream runs
-    torch float32; another thread count alone moves it by up to 5e-5 Nm), so
-    the exact float64 actor agrees to 2e-5 Nm at worst (1.4e-5 seen, pendubot)
-    and to float32 rounding (< 1e-6 Nm) on the median state.
+    torch float32), so the exact float64 actor agrees to 2e-5 Nm at worst (1.4e-5,
+    pendubot) and to float32 rounding (< 1e-6 Nm) on the median state.
     """
     robot, policy, data = official
     u = np.array([policy(x) for x in data["x"]])
@@ -453,3 +556,184 @@ def test_unpicklable_entries_fall_back_to_readable_fields(tmp_path: Path) -> Non
     assert b.info["policy_class"] == "not_installed_module.Thing"
     for wa, wb in zip(a.actor.weights, b.actor.weights, strict=True):
         np.testing.assert_array_equal(wa, wb)
+
+
+# -- safety: a policy file runs no code -------------------------------------------------------
+
+
+class _WritesFile:
+    """Pickles to ``exec("open(path, 'w').write(...)")``: unpickling it writes ``path``."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (exec, (f"open({self.path!r}, 'w').write('code ran')",))
+
+
+class _NumpySavesFile:
+    """Pickles to ``numpy.save(path, 0)``: a NumPy function that writes a file."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (np.save, (self.path, 0))
+
+
+def _rewrite_zip(src: Path, dst: Path, **entries: bytes) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for name in zin.namelist():
+            zout.writestr(name, entries.get(name.replace(".", "_"), zin.read(name)))
+    vec = src.parent / VEC_NORMALIZE_FILE
+    if vec.is_file() and not (dst.parent / VEC_NORMALIZE_FILE).exists():
+        (dst.parent / VEC_NORMALIZE_FILE).write_bytes(vec.read_bytes())
+
+
+def test_crafted_data_pickles_are_not_decoded(tmp_path: Path) -> None:
+    """Pickles in the zip's JSON that would write a file: safe loading decodes none of
+    them (the file does not appear), warns what they would call, and loads the same
+    actor from the readable fields; trust_pickles=True is what runs them."""
+    import base64
+    import json
+
+    save_sb3_policy(tmp_path / "p", activation=torch.nn.Tanh)
+    with zipfile.ZipFile(tmp_path / "p" / "model.zip") as z:
+        data = json.loads(z.read("data"))
+    marker = tmp_path / "pwned_by_data"
+    payload = base64.b64encode(pickle.dumps(_WritesFile(marker))).decode()
+    for key in ("policy_kwargs", "observation_space", "action_space", "policy_class"):
+        data[key][":serialized:"] = payload
+    crafted = tmp_path / "crafted" / "model.zip"
+    _rewrite_zip(tmp_path / "p" / "model.zip", crafted, data=json.dumps(data).encode())
+
+    plain = load_policy(tmp_path / "p")
+    with pytest.warns(UserWarning, match=r"would run code.*builtins\.exec.*not decoded"):
+        safe = load_policy(crafted)
+    assert not marker.exists()
+    assert safe.info["dangerous_pickles"]["policy_kwargs"] == ["builtins.exec"]
+    assert safe.actor.hidden_activation == "tanh" and not safe.info["trust_pickles"]
+    plain_layers = plain.actor.weights + plain.actor.biases
+    for a, b in zip(plain_layers, safe.actor.weights + safe.actor.biases, strict=True):
+        np.testing.assert_array_equal(a, b)
+    x = np.random.default_rng(0).uniform(-10, 10, (20, 4))
+    np.testing.assert_array_equal(
+        ArEapoPolicy(safe, "acrobot", vmax=20.0)(x), ArEapoPolicy(plain, "acrobot", vmax=20.0)(x)
+    )
+    # the payload is live: the explicit opt-in decodes it, with a warning saying so
+    with pytest.warns(UserWarning, match=r"trust_pickles=True.*runs any code.*builtins\.exec"):
+        load_policy(crafted, trust_pickles=True)
+    assert marker.read_text() == "code ran"
+
+
+def test_crafted_policy_pth_is_refused(tmp_path: Path) -> None:
+    """A policy.pth with a non-tensor object: refused with a clear error, never decoded
+    (also with trust_pickles=True: SB3 reads the weights with weights_only too)."""
+    import io
+
+    model, _ = save_sb3_policy(tmp_path / "p")
+    marker = tmp_path / "pwned_by_pth"
+    state = dict(model.policy.state_dict())
+    state["extra"] = _WritesFile(marker)
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    crafted = tmp_path / "crafted" / "model.zip"
+    _rewrite_zip(tmp_path / "p" / "model.zip", crafted, policy_pth=buf.getvalue())
+    refused = r"not a plain state dict of tensors.*was not loaded"
+    with pytest.raises(PolicyFileError, match=refused):
+        load_policy(crafted)
+    assert not marker.exists()
+    with (
+        pytest.warns(UserWarning, match="trust_pickles"),
+        pytest.raises(PolicyFileError, match=refused),
+    ):
+        load_policy(crafted, trust_pickles=True)
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("payload", [_WritesFile, _NumpySavesFile])
+def test_crafted_vec_normalize_pickle_runs_no_code(tmp_path: Path, payload: type) -> None:
+    """The statistics pickle is read by the restricted unpickler: neither a builtin
+    nor a NumPy function that writes files is called."""
+    marker = tmp_path / "pwned_by_pkl.npy"
+    stats = tmp_path / "stats.pkl"
+    stats.write_bytes(pickle.dumps({"obs_rms": payload(marker), "norm_obs": payload(marker)}))
+    with pytest.raises(PolicyFileError, match="not a VecNormalize"):
+        load_obs_normalization(stats)
+    assert not marker.exists()
+    pickle.loads(stats.read_bytes())  # the payload is live when unpickled plainly
+    assert marker.exists()
+
+
+def _policy_folders() -> list[Path]:
+    own = Path(__file__).resolve().parents[1] / "ar_eapo_policy" / "models"
+    shared = [
+        official_dir(r).parent.parent / release / r
+        for release in ("ar_eapo", "ar_eapo_iros2024")
+        for r in ROBOTS
+    ]
+    return [*shared, *(own / r for r in ROBOTS if (own / r / "model.zip").is_file())]
+
+
+def test_official_and_own_files_load_the_same_safe_and_trusted() -> None:
+    """Safe loading (the default) and SB3's full decoding give the same actor, bit for
+    bit, for the official V3 and IROS 2024 files and the project's own policies; the
+    real files name nothing dangerous in their pickles."""
+    folders = _policy_folders()
+    assert len(folders) >= 4
+    x = fixture("pendubot")["x"]
+    for folder in folders:
+        robot = folder.name
+        safe = load_policy(folder)
+        with pytest.warns(UserWarning, match="trust_pickles=True"):
+            trusted = load_policy(folder, trust_pickles=True)
+        assert safe.info["dangerous_pickles"] == {}, folder
+        assert (safe.actor.hidden_activation, safe.actor.squash_output) == (
+            trusted.actor.hidden_activation,
+            trusted.actor.squash_output,
+        )
+        for a, b in zip(
+            safe.actor.weights + safe.actor.biases,
+            trusted.actor.weights + trusted.actor.biases,
+            strict=True,
+        ):
+            np.testing.assert_array_equal(a, b)
+        for dtype in ("float64", "float32"):
+            np.testing.assert_array_equal(
+                ArEapoPolicy(safe, robot, vmax=30.0, dtype=dtype)(x[:100]),
+                ArEapoPolicy(trusted, robot, vmax=30.0, dtype=dtype)(x[:100]),
+            )
+
+
+def test_official_files_are_recognised_with_their_velocity_scale(tmp_path: Path) -> None:
+    for robot in ROBOTS:
+        v3 = load_policy(official_dir(robot))
+        assert v3.known is not None and (v3.known.release, v3.known.vmax) == ("V3_AR_EAPO", 30.0)
+        assert v3.known.robot == robot
+        assert v3.known.upstream_path.endswith(f"model_1.1/{robot}/V3_AR_EAPO")
+        old_dir = official_dir(robot).parent.parent / "ar_eapo_iros2024" / robot
+        old = load_policy(old_dir)
+        assert old.known is not None and (old.known.release, old.known.vmax) == ("AR_EAPO", 20.0)
+        assert "vmax 20" in old.known.describe()
+    # an official-format file that is not byte-identical: by its upstream folder name
+    src = official_dir("acrobot").parent.parent / "ar_eapo_iros2024" / "acrobot" / "model.zip"
+    _rewrite_zip(src, tmp_path / "acrobot" / "AR_EAPO" / "model.zip", system_info_txt=b"edited")
+    renamed = load_policy(tmp_path / "acrobot" / "AR_EAPO")
+    assert renamed.known is not None and renamed.known.how == "folder name"
+    assert (renamed.known.robot, renamed.known.vmax) == ("acrobot", 20.0)
+    _rewrite_zip(src, tmp_path / "mine" / "model.zip", system_info_txt=b"edited")
+    assert load_policy(tmp_path / "mine").known is None
+    save_sb3_policy(tmp_path / "AR_EAPO")  # a plain SB3 file: the folder name says nothing
+    assert load_policy(tmp_path / "AR_EAPO").known is None
+
+
+def test_policy_file_error_is_a_value_error(tmp_path: Path) -> None:
+    assert issubclass(PolicyFileError, ValueError)
+    (tmp_path / "p").mkdir()
+    with zipfile.ZipFile(tmp_path / "p" / "model.zip", "w") as z:
+        z.writestr("data", b"\xff not json")
+        z.writestr("policy.pth", b"")
+    (tmp_path / "p" / VEC_NORMALIZE_FILE).write_bytes(b"")
+    with pytest.raises(PolicyFileError, match=r"'data' entry is not the JSON text.*re-save"):
+        load_policy(tmp_path / "p")

@@ -376,8 +376,14 @@ def test_saved_policy_round_trips_through_the_project_loader(short_run):
         vec.normalize_obs(observation(x, cfg.max_velocity)), deterministic=True
     )
     u = np.stack([policy(xi) for xi in x])
+    # float64 actor vs SB3's float32 batch: rounding of 16-wide layers, far below 1e-5 Nm
     np.testing.assert_allclose(u[:, 0], cfg.max_torque * actions[:, 0], atol=1e-5)
     np.testing.assert_array_equal(u[:, 1], 0.0)
+    # the float32 actor is SB3's arithmetic, one state per predict call: bit for bit
+    f32 = policy_mod.ArEapoPolicy.from_path(out, "pendubot", vmax=cfg.max_velocity, dtype="float32")
+    obs = vec.normalize_obs(observation(x, cfg.max_velocity))
+    one = np.array([model.predict(o, deterministic=True)[0] for o in obs])
+    np.testing.assert_array_equal(np.stack([f32(xi) for xi in x])[:, 0], cfg.max_torque * one[:, 0])
 
 
 def test_resume_continues_steps_and_statistics(short_run, tmp_path):
