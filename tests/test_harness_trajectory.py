@@ -12,6 +12,7 @@ from conftest import shared_file
 
 from vimppi_controller.harness.trajectory import (
     CSV_COLUMNS,
+    TrajectoryError,
     read_csv,
     read_scores_json,
     write_csv,
@@ -65,6 +66,44 @@ def test_alternative_columns_and_errors(tmp_path):
         read_csv(bad)
     with pytest.raises(FileNotFoundError, match="does not exist"):
         read_csv(tmp_path / "missing.csv")
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+@pytest.mark.parametrize("column", [0, 2, 6])  # time, pos_meas2, tau_con2
+def test_non_finite_entries_are_refused_naming_row_and_column(tmp_path, bad, column):
+    T, X, U = _run()
+    data = np.column_stack([T[:-1], X[:-1], U])
+    data[4, column] = bad
+    path = write_csv(tmp_path / "run.csv", data[:, 0], data[:, 1:5], data[:, 5:])
+    with pytest.raises(TrajectoryError) as err:
+        read_csv(path)
+    message = str(err.value)
+    assert f"row 5 (line 6) has the non-finite value {float(bad)!r}" in message
+    assert f"column {CSV_COLUMNS[column]!r}" in message and str(path) in message
+
+
+def test_time_must_strictly_increase(tmp_path):
+    T, X, U = _run()
+    for value, row in ((T[3], 4), (T[2], 4), (T[3] - 1e-9, 4)):  # repeat, backwards, tiny
+        times = T.copy()
+        times[row] = value  # rows counted from 1: index 4 is row 5
+        path = write_csv(tmp_path / "run.csv", times, X, U)
+        with pytest.raises(TrajectoryError, match=r"time does not increase at row 5 \(line 6\)"):
+            read_csv(path)
+    assert len(read_csv(write_csv(tmp_path / "ok.csv", T, X, U)).T) == len(U)
+
+
+def test_rows_that_are_not_numbers_are_named(tmp_path):
+    p = tmp_path / "text.csv"
+    p.write_text(",".join(CSV_COLUMNS) + "\n0,1,2,3,4,5,6\n0.002,1,x,3,4,5,6\n")
+    with pytest.raises(TrajectoryError, match=r"row 2 \(line 3\) is not numbers: '0.002,1,x"):
+        read_csv(p)
+    p.write_text(",".join(CSV_COLUMNS) + "\n0,1,2,3,4,5,6\n0.002,1,2,3\n")
+    with pytest.raises(TrajectoryError, match=r"row 2 \(line 3\) has 4 fields, the header 7"):
+        read_csv(p)
+    p.write_bytes(b"\x1f\x8b not really gzip")
+    with pytest.raises(TrajectoryError, match="not a readable CSV"):
+        read_csv(p)
 
 
 def test_scores_json_handles_numpy_and_infinity(tmp_path):
