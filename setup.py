@@ -17,8 +17,32 @@ setup(
     long_description=(HERE / "README.md").read_text(encoding="utf-8"),
     long_description_content_type="text/markdown",
     python_requires=">=3.10",
-    packages=find_packages(include=["vimppi_controller*", "ar_eapo_policy*"]),
-    package_data={"ar_eapo_policy": ["models/*/*.zip", "models/*/*.pkl", "models/*/*.yaml"]},
+    # The repository's configs/ and scripts/ folders are shipped as the subpackages
+    # vimppi_controller.configs (YAML package data, read through importlib.resources) and
+    # vimppi_controller.cli (the console scripts' code): one copy of each, the same files in
+    # a checkout and in a wheel.
+    packages=[
+        *find_packages(include=["vimppi_controller*", "ar_eapo_policy*"]),
+        "vimppi_controller.cli",
+        "vimppi_controller.configs",
+    ],
+    package_dir={"vimppi_controller.cli": "scripts", "vimppi_controller.configs": "configs"},
+    package_data={
+        "vimppi_controller.configs": ["*.yaml"],
+        "ar_eapo_policy": ["models/*/*.zip", "models/*/*.pkl", "models/*/*.yaml"],
+    },
+    # `vimppi-X ARGS` is `python scripts/X.py ARGS` (the scripts' main(argv)).
+    entry_points={
+        "console_scripts": [
+            "vimppi-simulate = vimppi_controller.cli.simulate:main",
+            "vimppi-score = vimppi_controller.cli.score:main",
+            "vimppi-leaderboard = vimppi_controller.cli.leaderboard:main",
+            "vimppi-train-ar-eapo = vimppi_controller.cli.train_ar_eapo:main",
+            "vimppi-benchmark-integrators = vimppi_controller.cli.benchmark_integrators:main",
+            "vimppi-benchmark-harness = vimppi_controller.cli.benchmark_harness:main",
+            "vimppi-benchmark-ar-eapo-policy = vimppi_controller.cli.benchmark_ar_eapo_policy:main",
+        ],
+    },
     install_requires=[
         "numpy>=1.24",
         "jax>=0.4.30",
