@@ -70,6 +70,8 @@ PUBLISHED: dict[str, dict[str, tuple[float, ...]]] = {
         "mcpilco": (0.090, 0.095, 0.190, 0.524, 0.048, 0.500, 0.241),
     },
 }
+#: Our row name -> the published row of the same controller.
+PUBLISHED_MATCH: dict[str, str] = {"ar-eapo-iros2024": "AR-EAPO (iros2024 policy)"}
 PUBLISHED_SOURCE = (
     "RealAIGym robustness_v2 leaderboard (published tables; VIMPPI has no published entry)"
 )
@@ -592,7 +594,9 @@ def _markdown(robot: str, rows: Sequence[Mapping[str, Any]], notes: Sequence[str
     for name, vals in PUBLISHED.get(robot, {}).items():
         cells = [f"{100 * v:.1f}" for v in vals[:-1]]
         out.append(f"| {name} | " + " | ".join(cells) + f" | {vals[-1]:.3f} |")
-    out += ["", f"Source: {PUBLISHED_SOURCE}.", "", "## Settings and wall time", ""]
+    out += ["", f"Source: {PUBLISHED_SOURCE}.", ""]
+    out += _against_published(robot, rows)
+    out += ["## Settings and wall time", ""]
     out.append("| controller | settings | runs | run wall time [min] | per run [s] |")
     out.append("|---|---|---:|---:|---:|")
     for row in rows:
@@ -618,6 +622,45 @@ def _markdown(robot: str, rows: Sequence[Mapping[str, Any]], notes: Sequence[str
         "",
     ]
     return "\n".join(out)
+
+
+def two_proportion_z(p1: float, p2: float, n1: int, n2: int) -> float | None:
+    """``(p1 - p2) / se`` with the unpooled standard error; ``None`` when it is zero."""
+    se = math.sqrt(p1 * (1 - p1) / n1 + p2 * (1 - p2) / n2)
+    return (p1 - p2) / se if se > 0 else None
+
+
+def _against_published(robot: str, rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Per criterion: ours, published, difference and its z (sampling error of both)."""
+    out: list[str] = []
+    for row in rows:
+        name = PUBLISHED_MATCH.get(row["controller"])
+        if name is None or name not in PUBLISHED.get(robot, {}):
+            continue
+        pub = dict(zip(rb.CRITERIA, PUBLISHED[robot][name], strict=False))
+        out += [
+            f"### {row['controller']} against the published {name} row",
+            "",
+            "The random criteria cannot match draw for draw (the official runs are unseeded). "
+            "Both fractions are estimates from n values (noise: 21) or runs (perturbations: "
+            "50); z is their difference over the unpooled standard error of the two "
+            "(|z| < 2: within sampling error). The deterministic criteria must match exactly.",
+            "",
+            "| criterion | ours | published | difference | z |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        for c in rb.CRITERIA:
+            sc = row["scores"].get(c)
+            if sc is None or row["complete"].get(c) != "full":
+                continue
+            n = sc["counted"]
+            z = two_proportion_z(sc["score"], pub[c], n, n)
+            out.append(
+                f"| {c} | {100 * sc['score']:.1f} | {100 * pub[c]:.1f} | "
+                f"{100 * (sc['score'] - pub[c]):+.1f} | {'-' if z is None else f'{z:+.2f}'} |"
+            )
+        out.append("")
+    return out
 
 
 def _by_value(records: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
