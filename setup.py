@@ -37,6 +37,8 @@ setup(
             "vimppi-simulate = vimppi_controller.cli.simulate:main",
             "vimppi-score = vimppi_controller.cli.score:main",
             "vimppi-leaderboard = vimppi_controller.cli.leaderboard:main",
+            "vimppi-robustness = vimppi_controller.cli.robustness:main",
+            "vimppi-performance = vimppi_controller.cli.performance:main",
             "vimppi-train-ar-eapo = vimppi_controller.cli.train_ar_eapo:main",
             "vimppi-benchmark-integrators = vimppi_controller.cli.benchmark_integrators:main",
             "vimppi-benchmark-harness = vimppi_controller.cli.benchmark_harness:main",

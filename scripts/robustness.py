@@ -26,7 +26,8 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 import matplotlib
 
