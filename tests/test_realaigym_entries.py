@@ -10,6 +10,9 @@ ready controller and a short run through ``run_entry.py``.
 from __future__ import annotations
 
 import json
+import shutil
+import sys
+import warnings
 from pathlib import Path
 from types import ModuleType
 
@@ -19,6 +22,8 @@ from conftest import load_script, shared_file
 
 from vimppi_controller.config import ConfigError, load_config
 from vimppi_controller.controller import VIMPPIController
+from vimppi_controller.entry import make_leaderboard_config
+from vimppi_controller.harness.perturbation import draw_schedule
 
 ROOT = Path(__file__).resolve().parents[1]
 REALAIGYM = ROOT / "scripts" / "realaigym"
@@ -150,6 +155,64 @@ def test_environment_errors_say_what_is_wrong(
         run_entry.load_entry(HARDWARE["acrobot"])
 
 
+def test_copied_entry_takes_its_name_from_the_file(tmp_path: Path, stub_compile: list[str]) -> None:
+    """The official scorer saves the run under data/<file name minus "con_">/."""
+    copy = tmp_path / "con_my_vimppi.py"
+    shutil.copy(SIM["pendubot", "vimppi"], copy)
+    with pytest.warns(UserWarning, match=r"readmes/my_vimppi\.md"):
+        module = run_entry.load_entry(copy)
+    config = module.leaderboard_config
+    assert module.name == config["name"] == "my_vimppi"
+    assert config["csv_path"] == "my_vimppi/sim_swingup.csv"
+    assert config["readme_path"] == "readmes/my_vimppi.md"
+    assert config["simple_name"] == "VIMPPI"
+    # with its readme beside it the copy imports without a word
+    (tmp_path / "readmes").mkdir()
+    shutil.copy(
+        SIM["pendubot", "vimppi"].parent / "readmes" / "vimppi.md",
+        tmp_path / "readmes" / "my_vimppi.md",
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _check_leaderboard_config(copy, run_entry.load_entry(copy).leaderboard_config)
+
+
+@pytest.mark.parametrize(
+    ("file_name", "message"),
+    [
+        ("vimppi_copy.py", r"not named con_<name>\.py.*con_vimppi_copy\.py"),
+        ("con_.py", r"not named con_<name>\.py"),
+        ("con_my.vimppi.py", r"letters, digits"),
+    ],
+)
+def test_misnamed_entry_fails_at_import_before_compiling(
+    tmp_path: Path, stub_compile: list[str], file_name: str, message: str
+) -> None:
+    copy = tmp_path / file_name
+    shutil.copy(SIM["acrobot", "vimppi"], copy)
+    with pytest.raises(ValueError, match=message):
+        run_entry.load_entry(copy)
+    assert stub_compile == []  # no controller was built
+
+
+def test_leaderboard_config_checks_the_description(tmp_path: Path) -> None:
+    entry = tmp_path / "con_x.py"
+    (tmp_path / "readmes").mkdir()
+    (tmp_path / "readmes" / "x.md").write_text("# x\n")
+    ok = make_leaderboard_config(entry, simple_name="X", short_description="d", username="u")
+    assert ok == {
+        "csv_path": "x/sim_swingup.csv",
+        "name": "x",
+        "simple_name": "X",
+        "short_description": "d",
+        "readme_path": "readmes/x.md",
+        "username": "u",
+    }
+    for bad in ("a, b", "x" * 101):
+        with pytest.raises(ValueError, match="comma"):
+            make_leaderboard_config(entry, simple_name="X", short_description=bad, username="u")
+
+
 def test_load_entry_rejects_incomplete_files(tmp_path: Path) -> None:
     bad = tmp_path / "con_bad.py"
     bad.write_text("leaderboard_config = {'name': 'bad'}\n")
@@ -261,3 +324,134 @@ def test_remaining_entries_compile_and_control(path: Path, monkeypatch: pytest.M
         assert u.shape == (2,) and np.all(np.isfinite(u)) and u[passive] == 0.0
     if before is not None:
         assert _cache_size(controller) == before
+
+
+# -- the seeded official run (scripts/realaigym/seeded_official_run.py) -----------------
+
+seeded = load_script(REALAIGYM / "seeded_official_run.py")
+
+FAKE_SIM_PARAMETERS = """\
+import numpy as np
+mpar_nolim = "model parameters"
+dt = 0.002
+t_final = 60.0
+t0 = 0.0
+x0 = [0.0, 0.0, 0.0, 0.0]
+goal = [np.pi, 0.0, 0.0, 0.0]
+integrator = "runge_kutta"
+"""
+# draws from NumPy's global generator at import, as `import jax` does
+FAKE_ENTRY = """\
+import numpy as np
+np.random.rand(5)
+controller = "the entry's controller"
+leaderboard_config = {"name": "fake"}
+"""
+
+
+class FakeWrapper:
+    """Draws its schedule from np.random at construction, in the official order."""
+
+    def __init__(self, controller, goal, n_disturbances, t_max, reset_length, mpar):
+        self.controller, self.settings = controller, (n_disturbances, t_max, reset_length, mpar)
+        n = n_disturbances
+        self.random_states = np.random.uniform(0.0, 2.0 * np.pi, (10 * n + 1, 4)) - np.pi
+        between = t_max / (n + 1)
+        times = np.linspace(between, t_max - between, n) + 2.0 * (np.random.rand(n) - 0.5)
+        self.reset_times = np.append(times, np.inf)
+
+
+class FakeSimulator:
+    def __init__(self, plant):
+        self.plant = plant
+
+    def simulate(self, t0, x0, tf, dt, controller, integrator):
+        n = 5
+        T = [t0 + dt * i for i in range(n + 1)]
+        return T, [list(x0)] * (n + 1), [[0.0, 0.0]] * (n + 1)
+
+
+def _fake_official(monkeypatch: pytest.MonkeyPatch, saved: list) -> None:
+    fakes = {
+        "double_pendulum.controller.global_policy_testing_controller": {
+            "GlobalPolicyTestingControllerV2": FakeWrapper
+        },
+        "double_pendulum.model.plant": {"DoublePendulumPlant": lambda model_pars: model_pars},
+        "double_pendulum.simulation.simulation": {"Simulator": FakeSimulator},
+        "double_pendulum.utils.csv_trajectory": {
+            "save_trajectory": lambda path, T, X_meas, U_con: (
+                saved.append((path, T, X_meas, U_con)),
+                Path(path).write_text("time\n"),
+            )
+        },
+    }
+    for name, attrs in fakes.items():
+        module = ModuleType(name)
+        module.__dict__.update(attrs)
+        monkeypatch.setitem(sys.modules, name, module)
+
+
+@pytest.fixture
+def official_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A simulation_v3-like folder with sim_parameters.py and con_fake.py, as cwd."""
+    (tmp_path / "sim_parameters.py").write_text(FAKE_SIM_PARAMETERS)
+    (tmp_path / "con_fake.py").write_text(FAKE_ENTRY)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    for name in ("sim_parameters", "con_fake"):
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    yield tmp_path
+    for name in ("sim_parameters", "con_fake"):
+        sys.modules.pop(name, None)
+
+
+def test_seeded_official_run_seeds_after_the_imports(
+    official_folder: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    saved: list = []
+    _fake_official(monkeypatch, saved)
+    assert seeded.main(["con_fake.py", "--seed", "3"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    # the wrapper drew exactly this project's schedule of seed 3, although the entry
+    # drew from np.random at import
+    expected = draw_schedule(3, 15, 60.0)
+    np.testing.assert_array_equal(summary["reset_times"], expected.reset_times)
+    assert summary["csv"] == str(Path("data") / "fake" / "sim_swingup.csv")
+    assert (official_folder / "data" / "fake" / "sim_swingup.csv").is_file()
+    assert summary["steps"] == 6 and summary["t_final"] == 60.0
+    path, T, X, U = saved[0]
+    assert Path(path) == Path("data/fake/sim_swingup.csv") and len(T) == len(X) == len(U)
+    # an existing run is kept without --force; --out and --t-final are honoured
+    with pytest.raises(SystemExit) as exc:
+        seeded.main(["con_fake.py", "--seed", "3"])
+    assert exc.value.code == 2 and "--force" in capsys.readouterr().err
+    assert seeded.main(["con_fake.py", "--seed", "0", "--out", "mine", "--t-final", "10"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    np.testing.assert_array_equal(summary["reset_times"], draw_schedule(0, 15, 10.0).reset_times)
+    assert (official_folder / "mine" / "sim_swingup.csv").is_file()
+
+
+def test_seeded_official_run_says_what_is_missing(
+    official_folder: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    monkeypatch.setitem(sys.modules, "double_pendulum", None)  # not installed
+    for name in seeded.OFFICIAL:
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    with pytest.raises(SystemExit) as exc:
+        seeded.main(["con_fake.py", "--seed", "0"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2
+    assert "install the official double_pendulum package" in err and "run_entry.py" in err
+    _fake_official(monkeypatch, [])
+    (official_folder / "sim_parameters.py").unlink()
+    with pytest.raises(SystemExit):
+        seeded.main(["con_fake.py", "--seed", "0"])
+    assert "leaderboard/<robot>/simulation_v3" in capsys.readouterr().err
+    for argv, message in (
+        (["con_fake.py"], "--seed"),
+        (["fake.py", "--seed", "0"], "con_<name>.py"),
+        (["con_fake.py", "--seed", "0", "--t-final", "0"], "positive"),
+    ):
+        with pytest.raises(SystemExit):
+            seeded.main(argv)
+        assert message in capsys.readouterr().err

@@ -6,6 +6,11 @@ it), scored from that folder with::
 
     python calculate_leaderboard_score.py con_vimppi.py
 
+Its leaderboard ``name`` is this file's name minus ``con_``, the folder
+``data/<name>/`` where the scorer saves and then reads the run: a copy saved as
+``con_mine.py`` is scored as ``mine`` (with ``readmes/mine.md`` beside it), and a
+file not named ``con_<name>.py`` stops at import with a message saying so.
+
 It needs this project in the same environment (``pip install -e /path/to/vimppi``)
 and nothing from the official folder. At import it builds the controller from
 the pendubot's default config (``configs/pendubot.yaml``: the paper's Table I),
@@ -22,7 +27,7 @@ Settings, read at import (see ``scripts/realaigym/README.md``):
 """
 
 try:
-    from vimppi_controller.entry import entry_controller
+    from vimppi_controller.entry import entry_controller, make_leaderboard_config
 except ImportError as err:  # pragma: no cover - depends on the user's environment
     raise ImportError(
         "con_vimppi.py needs the vimppi package in this environment: "
@@ -36,15 +41,14 @@ DEFAULT_CONFIG = "pendubot"
 #: Shown in the leaderboard's Username column: put your own there.
 USERNAME = "vimppi"
 
-name = "vimppi"
-leaderboard_config = {
-    "csv_path": name + "/sim_swingup.csv",
-    "name": name,
-    "simple_name": "VIMPPI",
-    "short_description": "MPPI with variational-integrator rollouts planning the torque directly",
-    "readme_path": f"readmes/{name}.md",
-    "username": USERNAME,
-}
+#: What the official scorer reads; its "name" is this file's name minus "con_".
+leaderboard_config = make_leaderboard_config(
+    __file__,
+    simple_name="VIMPPI",
+    short_description="MPPI with variational-integrator rollouts planning the torque directly",
+    username=USERNAME,
+)
+name = leaderboard_config["name"]
 
 
 controller = entry_controller(ROBOT, DEFAULT_CONFIG)
