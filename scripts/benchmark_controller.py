@@ -49,7 +49,10 @@ Python/dispatch) and compares, on the same inputs:
 ``--json`` prints one JSON object on the last line: the first requested row's
 ``samples``, ``horizon``, ``integrator``, ``median_ms``, ``p99_ms``, ``hz`` at
 the top level and every row under ``"rows"``, with ``"machine"``,
-``"jax_version"``, ``"load_average"``, the targets and the profile. The
+``"jax_version"``, ``"load_average"``, the targets, the profile and
+``"upstream_references"``: upstream VIMPPI's latencies stored from other
+machines, printed as references with their machines, never divided by this
+run's times. The
 Markdown summary goes to ``--out`` (default ``results/benchmark_controller.md``);
 an existing file is kept unless ``--force`` (``--no-write`` writes nothing).
 A benchmark is not resumable by design: its numbers are only comparable
@@ -95,8 +98,33 @@ CALL_DT = 0.002
 GRID_SAMPLES = (4096, 1024)
 GRID_INTEGRATORS = tuple(integrators.INTEGRATORS)
 BASELINE = "euler"
-#: Upstream VIMPPI on this machine at 4096 x 20 (the issue): 91 ms per call.
-UPSTREAM_MS = 91.0
+#: Upstream VIMPPI's latency per call, stored references measured elsewhere (the
+#: project's spec, sections 7 and 8) and never by this script: a ratio to this run's
+#: numbers would compare two machines, so none is drawn. ``ours_ms``: this project,
+#: timed back to back with upstream on that machine.
+UPSTREAM_REFERENCES: tuple[dict[str, Any], ...] = (
+    {
+        "samples": 4096,
+        "horizon": 20,
+        "ms": 91.0,
+        "machine": "the project's earlier 2-core AMD EPYC machine",
+        "ours_ms": None,
+    },
+    {
+        "samples": 4096,
+        "horizon": 20,
+        "ms": 51.5,
+        "machine": "a 2-core Intel Xeon",
+        "ours_ms": 3.19,
+    },
+    {
+        "samples": 1024,
+        "horizon": 20,
+        "ms": 13.8,
+        "machine": "a 2-core Intel Xeon",
+        "ours_ms": 1.57,
+    },
+)
 #: Targets of the issue (horizon 20).
 TARGET_HORIZON = 20
 TARGET_HZ_4096 = 150.0
@@ -427,7 +455,6 @@ def targets(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "idle_met": None if cpu_hz is None else cpu_hz >= goal,
             }
         )
-    v4096 = _row(h20, 4096, "variational")
     for samples in sorted({r["samples"] for r in h20}, reverse=True):
         v = _row(h20, samples, "variational")
         if v is None or v.get("ratio_to_euler") is None:
@@ -442,15 +469,30 @@ def targets(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "idle_met": None if cpu_ratio is None else cpu_ratio <= TARGET_RATIO,
             }
         )
-    if v4096 is not None:
-        out.append(
-            {
-                "target": f"faster than upstream ({UPSTREAM_MS:.0f} ms at 4096 x 20)",
-                "measured": f"{UPSTREAM_MS / v4096['median_ms']:.1f} x faster",
-                "met": v4096["median_ms"] < UPSTREAM_MS,
-            }
-        )
     return out
+
+
+def upstream_sentence() -> str:
+    """The stored upstream latencies with their machines (``UPSTREAM_REFERENCES``)."""
+    machines: dict[str, list[dict[str, Any]]] = {}
+    for r in UPSTREAM_REFERENCES:
+        machines.setdefault(r["machine"], []).append(r)
+    parts = []
+    for machine, refs in machines.items():
+        paired = any(r["ours_ms"] is not None for r in refs)
+        values = [
+            f"{r['ms']:g} ms at {r['samples']} x {r['horizon']}"
+            + (f" (this project {r['ours_ms']:.2f} ms)" if r["ours_ms"] is not None else "")
+            for r in refs
+        ]
+        where = f"on {machine}" + (", measured back to back with this project" if paired else "")
+        parts.append(f"{where}: {' and '.join(values)}")
+    return (
+        "Stored references, not measured in this run (the upstream code timed on other "
+        "machines): upstream VIMPPI per call "
+        + "; ".join(parts)
+        + ". Compare this run's times with them only on the same machine."
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -1249,8 +1291,7 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         ]
     L += [
         "",
-        f"Upstream VIMPPI needs {UPSTREAM_MS:.0f} ms per call at 4096 x 20 "
-        f"({1000 / UPSTREAM_MS:.0f} Hz) on this CPU (quoted from the issue, not re-measured).",
+        upstream_sentence(),
         "",
         "## Targets",
         "",
@@ -1594,6 +1635,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "config": args.config,
         },
         "targets": targets(rows),
+        "upstream_references": [dict(r) for r in UPSTREAM_REFERENCES],
         "profile": prof,
         "env": env,
     }
@@ -1610,6 +1652,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
         for t in result["targets"]:
             print(f"target {t['target']}: {t['measured'] or '-'} ({_yes(t['met'])})")
+        print(upstream_sentence())
         if not args.no_write:
             print(f"wrote {args.out}")
     return 0

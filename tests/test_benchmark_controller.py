@@ -67,6 +67,7 @@ def test_json_shape(run: tuple[dict, Path]) -> None:
     # 64 x 5 is none of the target sizes
     assert all(t["met"] is None for t in result["targets"])
     assert result["profile"] is None and result["env"] is None
+    assert [r["ms"] for r in result["upstream_references"]] == [91.0, 51.5, 13.8]
     assert result["settings"]["calls"] == 6 and result["settings"]["per_round"] == 3
 
 
@@ -80,6 +81,7 @@ def test_markdown_written(run: tuple[dict, Path]) -> None:
     ):  # fmt: skip
         assert phrase in text
     assert "not measured" in text
+    assert bench.upstream_sentence() in text and "x faster" not in text
     assert "## Profile" not in text
 
 
@@ -151,7 +153,18 @@ def test_targets() -> None:
     assert result[">= 500 Hz at 1024 x 20, variational rollouts"] is False  # 400 Hz
     assert result["variational <= 1.5 x euler at 4096 x 20"] is True
     assert result["variational <= 1.5 x euler at 1024 x 20"] is False
-    assert result["faster than upstream (91 ms at 4096 x 20)"] is True
+    # upstream's latency is a stored number from other machines: no target, no ratio
+    assert not any("upstream" in t["target"] for t in found)
+
+
+def test_upstream_latency_is_a_stored_reference_with_its_machine() -> None:
+    text = bench.upstream_sentence()
+    assert text.startswith("Stored references, not measured in this run")
+    assert "91 ms at 4096 x 20" in text and "2-core AMD EPYC" in text
+    assert "2-core Intel Xeon, measured back to back with this project" in text
+    assert "51.5 ms at 4096 x 20 (this project 3.19 ms)" in text
+    assert "13.8 ms at 1024 x 20 (this project 1.57 ms)" in text
+    assert "faster" not in text
 
 
 def test_states(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
