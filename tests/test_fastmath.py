@@ -97,6 +97,7 @@ def test_unrolled_rollout_matches_the_loop():
         )
         c = VIMPPIController(cfg)
         c.set_goal([np.pi, 0.0, 0.0, 0.0])
+        c.init()  # the official base class needs init() before get_control_output
         u = [c.get_control_output(np.array([0.1 * i, 0.0, 0.0, 0.0]), 0.002 * i) for i in range(5)]
         plans[unroll] = np.asarray(u)
         assert c.planner.unroll == (20 if unroll == 0 else unroll)

@@ -42,7 +42,9 @@ def test_torque_is_clipped_to_plant_limits():
         def get_control_output_(self, x, t=None):
             return np.array([100.0, -7.5])
 
-    res = sim.simulate(Big(), t_final=0.02)
+    big = Big()
+    big.init()  # the official base class needs init() before get_control_output
+    res = sim.simulate(big, t_final=0.02)
     np.testing.assert_array_equal(res.U, np.tile([6.0, -6.0], (len(res.U), 1)))
 
 
@@ -113,6 +115,8 @@ def test_zero_torque_conserves_energy_to_rk4_accuracy():
 
 
 def test_zero_controller_through_the_harness_interface():
-    res = Simulator().simulate(ZeroController(), t_final=0.1, x0=(0.5, 0.0, 0.0, 0.0))
+    zero = ZeroController()
+    zero.init()  # the official base class needs init() before get_control_output
+    res = Simulator().simulate(zero, t_final=0.1, x0=(0.5, 0.0, 0.0, 0.0))
     assert np.all(res.U == 0.0)
     assert res.X[-1, 0] < 0.5  # falls back toward hanging
