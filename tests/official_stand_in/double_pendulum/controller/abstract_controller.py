@@ -11,8 +11,9 @@ What it reproduces, because that is what a subclass of the official class meets:
   method under one of these names breaks there.
 * ``init()`` builds the filter (``self.filter``), clears the logs (and assigns
   ``xfilt_hist``, as upstream does), then calls ``init_()``; the filter exists
-  only after ``init()``, so ``get_control_output`` before ``init()`` fails, as
-  upstream.
+  only after ``init()``, so ``get_control_output`` before ``init()`` fails, as in
+  the upstream version we could read (an older one built the filter in
+  ``__init__``): the stricter reading, so code that passes here runs on both.
 * ``reset()`` re-runs the three setters, then calls ``reset_()``.
 * ``set_goal`` assigns ``goal``, ``set_start`` assigns ``x0``.
 * ``get_control_output(x, t)`` logs ``x``, filters it with the last torque
