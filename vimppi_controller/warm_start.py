@@ -83,7 +83,12 @@ def load_warm_params(
     """The pytree ``name`` needs: the AR-EAPO actor for ``ar_eapo``, else ``()``.
 
     ``policy``: a ``model.zip`` or its folder, ``None`` for the project's own
-    policy of the robot; ``vmax`` [rad/s], ``None`` for the policy's own value.
+    policy of the robot; ``vmax`` [rad/s], ``None`` for the policy's own value,
+    resolved as the ``ar-eapo`` controller does (the trainer's ``max_velocity``;
+    for a recognised official file the value upstream runs it with, 30 for V3 and
+    20 for the older IROS 2024 ``AR_EAPO`` policies; else 30, with a warning for
+    an unrecognised official file). The file is loaded without decoding its
+    pickles (``ar_eapo_policy.loader``).
     """
     if name != "ar_eapo":
         return ()
