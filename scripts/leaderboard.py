@@ -41,6 +41,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 from vimppi_controller import registry
+from vimppi_controller.harness.stage import HARDWARE_DEFAULTS, hardware_model_protocol
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 
@@ -120,6 +121,41 @@ def build_parser() -> argparse.ArgumentParser:
         "--threaded-workers",
         action="store_true",
         help="let each worker use several compute threads (default with several workers: one)",
+    )
+    parser.add_argument(
+        "--protocol",
+        default="simulation_v3",
+        choices=["simulation_v3", "hardware_model"],
+        help="simulation_v3 (default): the RealAIGym simulation stage; hardware_model: the "
+        "identified hardware model as the plant, the controller at 200 Hz, velocity noise, "
+        "delay and a motor lag (the options below; each controller keeps its own model)",
+    )
+    defaults = HARDWARE_DEFAULTS
+    parser.add_argument(
+        "--velocity-noise",
+        type=float,
+        default=None,
+        help=f"hardware_model: velocity measurement noise std [rad/s] "
+        f"(default {defaults['velocity_noise']:g})",
+    )
+    parser.add_argument(
+        "--delay",
+        type=float,
+        default=None,
+        help=f"hardware_model: measurement delay [s] (default {defaults['delay']:g})",
+    )
+    parser.add_argument(
+        "--torque-response",
+        type=float,
+        default=None,
+        help=f"hardware_model: motor response per plant step (1: none; default "
+        f"{defaults['torque_response']:g} per {defaults['dt']:g} s step)",
+    )
+    parser.add_argument(
+        "--control-dt",
+        type=float,
+        default=None,
+        help=f"hardware_model: control period [s] (default {defaults['control_dt']:g}, 200 Hz)",
     )
     parser.add_argument("--quick", action="store_true", help=f"preset: {_quick_text()}")
     parser.add_argument(
@@ -207,7 +243,22 @@ def _resolve(args: argparse.Namespace) -> dict:
     workers = args.workers if args.workers is not None else lb.default_workers()
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
+    stress = {
+        "velocity_noise": args.velocity_noise,
+        "delay": args.delay,
+        "torque_response": args.torque_response,
+        "control_dt": args.control_dt,
+    }
+    given = {k: v for k, v in stress.items() if v is not None}
+    if args.protocol == "hardware_model":
+        protocol = hardware_model_protocol(**given)
+    elif given:
+        flags = ", ".join("--" + k.replace("_", "-") for k in given)
+        raise ValueError(f"{flags} apply to --protocol hardware_model only")
+    else:
+        protocol = None
     return {
+        "protocol": protocol,
         "robots": robots,
         "controllers": controllers,
         "seeds": seeds,
@@ -289,8 +340,9 @@ def main(argv: list[str] | None = None) -> int:
                 policy=opts["policies"][robot],
             )
             all_runs += lb.build_runs(
-                robot, specs, opts["seeds"], opts["t_final"], identities=identities
-            )
+                robot, specs, opts["seeds"], opts["t_final"], identities=identities,
+                protocol=opts["protocol"],
+            )  # fmt: skip
         for robot in opts["robots"]:
             lbs.check_summary_writable(lb.robot_dir(out, robot), args.force)
     except (ValueError, FileNotFoundError, FileExistsError) as e:

@@ -23,7 +23,8 @@ from vimppi_controller.harness.perturbation import (
     PerturbationWrapper,
 )
 from vimppi_controller.harness.scoring import score_trajectory, uptime
-from vimppi_controller.harness.simulator import DT, T_FINAL, X0, Simulator
+from vimppi_controller.harness.simulator import T_FINAL, X0, Simulator
+from vimppi_controller.harness.stage import SIMULATION_V3, StageProtocol
 from vimppi_controller.harness.trajectory import write_csv, write_scores_json
 
 #: Files of a saved run.
@@ -107,6 +108,7 @@ def run_episode(
     params: m.ModelParams | None = None,
     pos_limit: float | None = None,
     vel_limit: float | None = None,
+    protocol: StageProtocol = SIMULATION_V3,
 ) -> EpisodeResult:
     """Run one simulation-stage episode.
 
@@ -122,11 +124,14 @@ def run_episode(
         call_init: call ``controller.init()`` first (the registry's factories
             return controllers not yet initialised).
         progress: tqdm bar over simulated time.
-        params: plant model; default ``model.plant_params()``.
+        params: plant model; default the protocol's (``model.plant_params()``
+            in the simulation stage).
         pos_limit, vel_limit: forced-reset limits (off in the simulation stage).
+        protocol: plant, step, control rate and imperfections
+            (``harness.stage``; default the simulation stage itself).
     """
     m.check_robot(robot)
-    plant = m.plant_params() if params is None else params
+    plant = protocol.plant_params() if params is None else params
     if call_init:
         controller.init()
     if perturbed:
@@ -144,9 +149,16 @@ def run_episode(
         )
     else:
         runner = controller
-    sim = Simulator(plant, DT)
+    sim = Simulator(plant, protocol.dt)
     wall0 = time.perf_counter()
-    res = sim.simulate(runner, t_final=t_final, x0=X0, progress=progress)
+    res = sim.simulate(
+        runner,
+        t_final=t_final,
+        x0=X0,
+        progress=progress,
+        conditions=None if protocol.official else protocol.conditions(seed),
+        control_every=protocol.control_every,
+    )
     wall_total = time.perf_counter() - wall0
     score_params = m.make_params(robot)
     scores = score_trajectory(res.T, res.X, res.U, score_params, t_final=float(t_final))

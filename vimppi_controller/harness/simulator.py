@@ -109,8 +109,8 @@ class SimulationResult:
             ``T[i + 1]`` (the official ``tau_con`` columns of the simulation
             stage, where measured state and commanded torque equal these).
         wall_s: wall-clock duration of the loop [s].
-        call_latencies_s: ``(N - 1,)`` wall time of each
-            ``controller.get_control_output`` call [s].
+        call_latencies_s: wall time of each ``controller.get_control_output``
+            call [s] (``(N - 1,)`` when the controller is called at every step).
         X_meas: ``(N - 1, 4)`` states the controller was given (after delay and
             noise), ``None`` under ideal conditions (then equal to ``X[:-1]``).
         U_con: ``(N - 1, 2)`` torques the controller returned, ``None`` under
@@ -163,6 +163,7 @@ class Simulator:
         t0: float = 0.0,
         progress: bool | Callable[[float], None] = False,
         conditions: Conditions | None = None,
+        control_every: int = 1,
     ) -> SimulationResult:
         """Run ``controller`` from ``(t0, x0)`` while ``t < t_final``.
 
@@ -184,10 +185,18 @@ class Simulator:
             conditions: measurement delay and noise, motor response, torque
                 noise and pulses, applied in the official order (see
                 ``harness.conditions``); ``None`` is the ideal plant.
+            control_every: call the controller every this many steps and hold
+                its command in between (a control period of ``control_every * dt``,
+                e.g. 5 x 0.001 s for the hardware stage's 200 Hz loop); the
+                measurement is taken at the call, the motor model, torque noise,
+                clip and pulses act at every step.
 
         Returns:
             The trajectory (``SimulationResult``).
         """
+        every = int(control_every)
+        if every < 1 or every != control_every:
+            raise ValueError(f"control_every must be a positive integer, got {control_every!r}")
         x = tuple(float(v) for v in x0)
         if len(x) != 4:
             raise ValueError(f"x0 must be [q1, q2, dq1, dq2], got {x0!r}")
@@ -222,44 +231,51 @@ class Simulator:
         lat: list[float] = []
         clock = time.perf_counter
         last1 = last2 = 0.0
+        c1 = c2 = 0.0
+        xm = x
         t = float(t0)
         checked = False
         wall0 = clock()
         i = 0
         try:
             while t < t_final:
-                xm = x
-                if not ideal:
-                    if lag:
-                        old = Xs[max(-(lag + 1), -len(Xs))]
-                        xm = (x[0], x[1], old[2], old[3]) if vel_only else old
-                    if meas_noise is not None:
-                        n = meas_noise[i]
-                        xm = (xm[0] + n[0], xm[1] + n[1], xm[2] + n[2], xm[3] + n[3])
-                    Xm.append(xm)
-                if fast is not None:
-                    xa = np.array(xm)
-                    c0 = clock()
-                    u1, u2 = fast(xa, t)
-                    lat.append(clock() - c0)
-                elif get is None:
-                    u1 = u2 = 0.0
-                    lat.append(0.0)
+                if i % every:  # between controller calls: the command is held
+                    if not ideal:
+                        Xm.append(xm)
+                        Uc.append((c1, c2))
                 else:
-                    xa = np.array(xm)
-                    c0 = clock()
-                    u = get(x=xa, t=t)
-                    lat.append(clock() - c0)
-                    if not checked:
-                        _check_torque(u)
-                        checked = True
-                    u1 = float(u[0])
-                    u2 = float(u[1])
-                if not ideal:
-                    Uc.append((u1, u2))
+                    xm = x
+                    if not ideal:
+                        if lag:
+                            old = Xs[max(-(lag + 1), -len(Xs))]
+                            xm = (x[0], x[1], old[2], old[3]) if vel_only else old
+                        if meas_noise is not None:
+                            n = meas_noise[i]
+                            xm = (xm[0] + n[0], xm[1] + n[1], xm[2] + n[2], xm[3] + n[3])
+                        Xm.append(xm)
+                    if fast is not None:
+                        xa = np.array(xm)
+                        c0 = clock()
+                        c1, c2 = fast(xa, t)
+                        lat.append(clock() - c0)
+                    elif get is None:
+                        c1 = c2 = 0.0
+                        lat.append(0.0)
+                    else:
+                        xa = np.array(xm)
+                        c0 = clock()
+                        u = get(x=xa, t=t)
+                        lat.append(clock() - c0)
+                        if not checked:
+                            _check_torque(u)
+                            checked = True
+                        c1 = float(u[0])
+                        c2 = float(u[1])
+                    if not ideal:
+                        Uc.append((c1, c2))
                 # official motor model (responsiveness), torque noise, the plant limits
-                u1 = last1 + ur * (u1 - last1)
-                u2 = last2 + ur * (u2 - last2)
+                u1 = last1 + ur * (c1 - last1)
+                u2 = last2 + ur * (c2 - last2)
                 if u_noise is not None:
                     u1 += float(u_noise[i, 0])
                     u2 += float(u_noise[i, 1])

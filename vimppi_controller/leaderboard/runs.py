@@ -136,6 +136,8 @@ class RunSpec:
         t_final: run length [s].
         fingerprint: hash of everything that defines the result (see ``run_fingerprint``).
         parts: the fingerprint's ``config`` and ``code`` parts (to say what changed).
+        protocol: a ``harness.stage.StageProtocol`` (plant, step, control rate,
+            imperfections); ``None`` is the simulation stage itself.
     """
 
     robot: str
@@ -144,6 +146,7 @@ class RunSpec:
     t_final: float
     fingerprint: str = ""
     parts: tuple[tuple[str, str], ...] = ()
+    protocol: Any = None
 
     @property
     def label(self) -> str:
@@ -460,13 +463,16 @@ def run_fingerprint(
     t_final: float,
     identity: Mapping[str, Any],
     code: Mapping[str, Any] | None = None,
+    protocol: Any = None,
 ) -> tuple[str, dict[str, str]]:
     """``(fingerprint, {"config": ..., "code": ...})`` of one run.
 
     ``identity`` is ``controller_identity`` of the controller built without a
     seed (the run's seed is hashed separately); ``code`` defaults to
     ``code_identity()``. The ``config`` part covers robot, controller name,
-    identity, overrides, seed, t_final and the harness protocol.
+    identity, overrides, seed, t_final and the harness protocol (a
+    ``StageProtocol`` other than the simulation stage adds its description, so
+    the simulation stage's fingerprints stay those of earlier versions).
     """
     from vimppi_controller.harness.perturbation import N_DISTURBANCES, RESET_LENGTH
     from vimppi_controller.harness.simulator import DT
@@ -485,6 +491,8 @@ def run_fingerprint(
             "dt": DT,
         },
     }
+    if protocol is not None and not protocol.official:
+        config_part["protocol"]["stage"] = protocol.to_dict()
     code_part = dict(code if code is not None else code_identity())
     parts = {"config": _sha256_json(config_part), "code": _sha256_json(code_part)}
     return _sha256_json(parts), parts
@@ -497,12 +505,14 @@ def build_runs(
     t_final: float,
     *,
     identities: dict[tuple[str, ControllerSpec], dict[str, Any]] | None = None,
+    protocol: Any = None,
 ) -> list[RunSpec]:
     """Every (controller, seed) run of one robot, fingerprinted.
 
     Each controller is built once here (without a seed) for its identity,
     which also checks configs and policy files before anything runs.
-    ``identities`` caches them across calls.
+    ``identities`` caches them across calls. ``protocol``: a
+    ``harness.stage.StageProtocol`` (``None``: the simulation stage).
     """
     if not t_final > 0:
         raise ValueError(f"t_final must be positive, got {t_final}")
@@ -513,9 +523,19 @@ def build_runs(
         if key not in identities:
             identities[key] = controller_identity(spec.build(robot))
         for seed in seeds:
-            fp, parts = run_fingerprint(robot, spec, seed, t_final, identities[key])
+            fp, parts = run_fingerprint(
+                robot, spec, seed, t_final, identities[key], protocol=protocol
+            )
             runs.append(
-                RunSpec(robot, spec, int(seed), float(t_final), fp, tuple(sorted(parts.items())))
+                RunSpec(
+                    robot,
+                    spec,
+                    int(seed),
+                    float(t_final),
+                    fp,
+                    tuple(sorted(parts.items())),
+                    protocol,
+                )
             )
     return runs
 
@@ -731,8 +751,16 @@ def execute_run(
     wall0 = time.perf_counter()
     controller = run.controller.build(run.robot, seed=run.seed)
     cpu0 = time.process_time()
+    from vimppi_controller.harness.stage import SIMULATION_V3
+
+    stage = run.protocol if run.protocol is not None else SIMULATION_V3
     result = run_episode(
-        controller, run.robot, seed=run.seed, t_final=run.t_final, progress=progress
+        controller,
+        run.robot,
+        seed=run.seed,
+        t_final=run.t_final,
+        progress=progress,
+        protocol=stage,
     )
     spec = run.controller
     extra = {
@@ -761,6 +789,7 @@ def execute_run(
             "policy": spec.policy,
         },
         "resolved": _resolved_summary(resolved_config(controller)),
+        "protocol": stage.to_dict(),
         "config_files": [n for n in CONFIG_FILES if (tmp / n).is_file()],
         "code": {**code_identity(), "git": git_state()},
         "machine": {**machine_info(), "loadavg_start": load_start, "loadavg_end": _loadavg()},

@@ -204,7 +204,11 @@ def protocol(runs: Mapping[str, Sequence[StoredRun]]) -> dict[str, Any]:
     commits = sorted({g["commit"][:10] + ("+dirty" if g.get("dirty") else "") for g in gits if g})
     dates = sorted(str(r.run.get("started_utc", ""))[:10] for r in items)
     libs = codes[0].get("libraries") or {}
+    stages = {
+        json.dumps(r.run.get("protocol"), sort_keys=True) for r in items if r.run.get("protocol")
+    }
     return {
+        "stage": [json.loads(t) for t in sorted(stages)],
         "runs": sorted({len(rs) for rs in runs.values() if rs}),
         "seeds": format_seeds(sorted({r.seed for r in items})),
         "t_final": sorted({float(r.run["t_final"]) for r in items}),
@@ -238,6 +242,14 @@ def _pm(mean: Any, std: Any, digits: int = 2) -> str:
     return "-" if mean is None else f"{_fmt(mean, digits)} +- {_fmt(std, digits)}"
 
 
+def _stage_text(stages: Sequence[Mapping[str, Any]]) -> str:
+    """The plant and loop of the runs (the simulation stage when they do not say)."""
+    from vimppi_controller.harness.stage import StageProtocol
+
+    texts = sorted({StageProtocol(**dict(s)).describe() for s in stages})
+    return "; ".join(texts) or StageProtocol().describe()
+
+
 def protocol_text(robot: str, proto: Mapping[str, Any]) -> str:
     """The protocol paragraph stated at the top of a table."""
     runs = "/".join(str(n) for n in proto["runs"])
@@ -262,7 +274,7 @@ def protocol_text(robot: str, proto: Mapping[str, Any]) -> str:
     return (
         f"**Protocol ({robot}).** {runs} runs per controller, seeds {proto['seeds']} (run i of "
         f"every controller has the same perturbation schedule, that of `np.random.seed(seed)`), "
-        f"{t} s per run, RealAIGym simulation stage v3: RK4 plant at dt 0.002 s from rest, "
+        f"{t} s per run, {_stage_text(proto.get('stage') or [])} from rest, "
         f"15 random resets of 0.2 s, scores of the official trajectory file. "
         + (f"MPPI: {mppi}. " if mppi else "")
         + f"Machine: {', '.join(proto['cpu'])}, {cores} cores, "
@@ -368,8 +380,11 @@ def _markdown(
     figures: Mapping[str, Path],
     notes: Sequence[str],
 ) -> str:
-    paper = PAPER_RESULTS.get(robot, {})
-    lines = [GENERATED_MARK, "", f"# Leaderboard: {robot} (simulation stage)", ""]
+    official = all(st.get("name", "simulation_v3") == "simulation_v3" for st in proto["stage"])
+    # the paper's numbers and the upstream reference runs belong to the simulation stage only
+    paper = PAPER_RESULTS.get(robot, {}) if official else {}
+    title = "simulation stage" if official else "hardware-model stress run"
+    lines = [GENERATED_MARK, "", f"# Leaderboard: {robot} ({title})", ""]
     lines += [protocol_text(robot, proto), ""]
     lines += [
         "| controller | runs | swing-ups | uptime [s] | RealAI score | latency median [ms] "
@@ -385,15 +400,19 @@ def _markdown(
             f"| {_pm(p.swingups_mean, p.swingups_std) if p else '-'} "
             f"| {_pm(p.uptime_mean, p.uptime_std) if p else '-'} |"
         )
+    paper_text = (
+        f"paper columns: {PAPER_SOURCE} (rows {', '.join(PAPER_NAMES[c] for c in paper)})"
+        if official
+        else "the paper has no runs of this protocol"
+    )
     lines += [
         "",
-        f"Sorted by mean uptime. Mean +- population std over the runs; paper columns: "
-        f"{PAPER_SOURCE} (rows {', '.join(PAPER_NAMES[c] for c in paper)}). With 15 "
+        f"Sorted by mean uptime. Mean +- population std over the runs; {paper_text}. With 15 "
         f"disturbances a perfect controller shows 16 swing-ups. Latency: median over runs of "
         f"each run's median controller call; wall per run includes building the controller "
         f"(and compiling its step the first time in a process).",
     ]
-    if any(float(t) != 60.0 for t in proto["t_final"]):
+    if official and any(float(t) != 60.0 for t in proto["t_final"]):
         lines += [
             "",
             "The paper's numbers are for 60 s runs; these runs are shorter, so their uptimes "
@@ -407,7 +426,7 @@ def _markdown(
             "",
             f"Runs of {', '.join(mixed)} were made with different settings (see run.json).",
         ]
-    refs = REFERENCE_RESULTS.get(robot, [])
+    refs = REFERENCE_RESULTS.get(robot, []) if official else []
     if refs:
         lines += [
             "",
