@@ -303,7 +303,12 @@ def read_training_settings(model_path: str | Path) -> dict[str, Any]:
         out: dict[str, Any] = {"config_path": cfg_path}
         for key in ("robot", "max_velocity", "max_torque"):
             if key in env:
-                out[key] = env[key] if key == "robot" else float(env[key])
+                try:
+                    out[key] = env[key] if key == "robot" else float(env[key])
+                except (TypeError, ValueError):
+                    raise PolicyFileError(
+                        f"{cfg_path}: env.{key} is {env[key]!r}, not a number"
+                    ) from None
         return out
     return {}
 
@@ -494,10 +499,10 @@ def _read_state_dict(model_path: Path) -> dict[str, Any]:
     except Exception as e:  # torch raises UnpicklingError, RuntimeError, ... by cause
         reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise PolicyFileError(
-            f"refused {model_path}: its policy.pth is not a plain state dict of tensors "
-            f"(torch.load with weights_only=True: {reason}). Loading it fully could run "
-            "code hidden in the file, so it was not loaded: ask its author for a policy "
-            "saved with SB3's model.save(), which holds tensors only"
+            f"refused {model_path}: its policy.pth does not load as a plain state dict of "
+            f"tensors (torch.load with weights_only=True: {reason}). It is corrupt, or holds "
+            "other objects, which could run code when unpickled, so it was not loaded: ask "
+            "its author for a policy saved with SB3's model.save(), which holds tensors only"
         ) from e
     if not isinstance(state, dict) or not all(
         isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()
@@ -533,11 +538,17 @@ def _load_zip(model_path: Path, raw: dict[str, Any]) -> tuple[dict[str, Any], di
             for key in _NEEDED_ENTRIES:
                 if key in serialized and key not in (data or {}):
                     raise ImportError(f"{key} did not unpickle")
-        except (ImportError, AttributeError, TypeError, ValueError, pickle.UnpicklingError):
+        except Exception:  # a pickle that does not decode here (missing module, ...)
             skip = {k: None for k in serialized}
-            data, params, _ = load_from_zip_file(
-                model_path, device="cpu", custom_objects=skip, print_system_info=False
-            )
+            try:
+                data, params, _ = load_from_zip_file(
+                    model_path, device="cpu", custom_objects=skip, print_system_info=False
+                )
+            except Exception as e:
+                raise PolicyFileError(
+                    f"stable-baselines3 cannot read {model_path} ({type(e).__name__}: {e}); "
+                    "try loading it without trust_pickles"
+                ) from e
             data = dict(data or {})
             for key in _NEEDED_ENTRIES:
                 if key in raw:
@@ -575,7 +586,13 @@ def _space_shape_and_bounds(space: Any) -> tuple[tuple[int, ...] | None, Any, An
         return tuple(space.shape), np.asarray(space.low), np.asarray(space.high)
     if isinstance(space, dict):
         shape = space.get("_shape")
-        shape = tuple(int(s) for s in shape) if shape is not None else None
+        try:
+            shape = tuple(int(s) for s in shape) if shape is not None else None
+        except (TypeError, ValueError):
+            raise PolicyFileError(
+                f"unreadable space in the policy's data: _shape {shape!r} is not a list of "
+                "integers (re-save the policy with SB3's model.save())"
+            ) from None
 
         def parse(text: Any) -> Any:
             if text is None:

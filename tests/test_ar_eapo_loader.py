@@ -640,7 +640,7 @@ def test_crafted_policy_pth_is_refused(tmp_path: Path) -> None:
     torch.save(state, buf)
     crafted = tmp_path / "crafted" / "model.zip"
     _rewrite_zip(tmp_path / "p" / "model.zip", crafted, policy_pth=buf.getvalue())
-    refused = r"not a plain state dict of tensors.*was not loaded"
+    refused = r"does not load as a plain state dict of tensors.*could run code.*not loaded"
     with pytest.raises(PolicyFileError, match=refused):
         load_policy(crafted)
     assert not marker.exists()
@@ -737,3 +737,23 @@ def test_policy_file_error_is_a_value_error(tmp_path: Path) -> None:
     (tmp_path / "p" / VEC_NORMALIZE_FILE).write_bytes(b"")
     with pytest.raises(PolicyFileError, match=r"'data' entry is not the JSON text.*re-save"):
         load_policy(tmp_path / "p")
+
+
+def test_malformed_entries_raise_policy_file_error(tmp_path: Path) -> None:
+    """Malformed readable fields and a truncated policy.pth: PolicyFileError (what the
+    scripts report in one line), with and without trust_pickles."""
+    import json
+
+    save_sb3_policy(tmp_path / "p")
+    src = tmp_path / "p" / "model.zip"
+    with zipfile.ZipFile(src) as z:
+        data = json.loads(z.read("data"))
+        pth = z.read("policy.pth")
+    data["observation_space"] = {"_shape": "four"}
+    _rewrite_zip(src, tmp_path / "shape" / "model.zip", data=json.dumps(data).encode())
+    _rewrite_zip(src, tmp_path / "pth" / "model.zip", policy_pth=pth[: len(pth) // 2])
+    for folder, match in [("shape", r"_shape 'four' is not a list"), ("pth", "corrupt")]:
+        with pytest.raises(PolicyFileError, match=match):
+            load_policy(tmp_path / folder)
+        with pytest.warns(UserWarning, match="trust_pickles"), pytest.raises(PolicyFileError):
+            load_policy(tmp_path / folder, trust_pickles=True)
