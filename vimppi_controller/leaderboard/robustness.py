@@ -522,6 +522,8 @@ def write_summary(
                 "complete": full,
                 "runs": len(records),
                 "run_wall_s": float(sum(r["wall_s"] for r in records)),
+                "run_cpu_s": float(sum(r.get("cpu_s", 0.0) for r in records)),
+                "records": records,
                 "resolved": info.get("resolved", {}),
                 "partial": {
                     c: rb.criterion_score(c, [r for r in records if r["criterion"] == c])
@@ -543,7 +545,8 @@ def write_summary(
     csv_path.write_text("\n".join(lines) + "\n")
     files["csv"] = csv_path
     json_path = robot_dir / "summary.json"
-    json_path.write_text(json.dumps({"robot": robot, "rows": rows}, indent=1, default=str) + "\n")
+    public = [{k: v for k, v in row.items() if k != "records"} for row in rows]
+    json_path.write_text(json.dumps({"robot": robot, "rows": public}, indent=1, default=str) + "\n")
     files["json"] = json_path
     md_path = robot_dir / "summary.md"
     md_path.write_text(_markdown(robot, rows, notes))
@@ -596,21 +599,26 @@ def _markdown(robot: str, rows: Sequence[Mapping[str, Any]], notes: Sequence[str
         out.append(f"| {name} | " + " | ".join(cells) + f" | {vals[-1]:.3f} |")
     out += ["", f"Source: {PUBLISHED_SOURCE}.", ""]
     out += _against_published(robot, rows)
+    out += _failure_kinds(rows)
     out += ["## Settings and wall time", ""]
-    out.append("| controller | settings | runs | run wall time [min] | per run [s] |")
-    out.append("|---|---|---:|---:|---:|")
+    out.append(
+        "| controller | settings | runs | run wall time [min] | per run [s] | CPU time [min] |"
+    )
+    out.append("|---|---|---:|---:|---:|---:|")
     for row in rows:
         res = row.get("resolved") or {}
         settings = ", ".join(f"{k} {v}" for k, v in res.items() if v is not None) or "-"
         n = row["runs"]
         out.append(
             f"| {row['controller']} | {settings} | {n} | {row['run_wall_s'] / 60:.1f} | "
-            f"{row['run_wall_s'] / max(1, n):.2f} |"
+            f"{row['run_wall_s'] / max(1, n):.2f} | {row['run_cpu_s'] / 60:.1f} |"
         )
     out += [
         "",
-        "Wall time is the sum of the simulation loops of the runs (each run on one worker "
-        "process; several workers run in parallel).",
+        "Wall time is the sum of the simulation loops of the runs, CPU time the sum of their "
+        "process CPU time (each run on one single-threaded worker process; several workers "
+        "run in parallel, so a suite on 2 workers takes about half the summed time; on a "
+        "loaded machine the wall time exceeds the CPU time).",
     ]
     if notes:
         out += ["", "## Notes", ""] + [f"- {n}" for n in notes]
@@ -622,6 +630,39 @@ def _markdown(robot: str, rows: Sequence[Mapping[str, Any]], notes: Sequence[str
         "",
     ]
     return "\n".join(out)
+
+
+def failure_kind(record: Mapping[str, Any]) -> str | None:
+    """Why a run failed: ``moving`` (both angles within eps of upright, a velocity not),
+    ``off`` (an angle outside eps: fallen or never up); ``None`` for a success."""
+    if record["success"]:
+        return None
+    w = rb.wrap_angles_top(record["x_final"])
+    upright = abs(w[0] - rb.GOAL[0]) < rb.EPS[0] and abs(w[1] - rb.GOAL[1]) < rb.EPS[1]
+    return "moving" if upright else "off"
+
+
+def _failure_kinds(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Per controller and criterion: failed runs upright but moving, or off the goal."""
+    out = [
+        "## Why runs fail",
+        "",
+        "Failed runs by their final state: *moving* = both angles within eps of upright but a "
+        "velocity of 1 rad/s or more (balancing, not settled), *off* = an angle outside eps "
+        "(fallen, or never swung up).",
+        "",
+        "| controller | " + " | ".join(rb.CRITERIA) + " |",
+        "|---|" + "---:|" * len(rb.CRITERIA),
+    ]
+    for row in rows:
+        cells = []
+        for c in rb.CRITERIA:
+            recs = [r for r in row["records"] if r["criterion"] == c]
+            kinds = [failure_kind(r) for r in recs]
+            moving, off = kinds.count("moving"), kinds.count("off")
+            cells.append(f"{moving} moving, {off} off of {len(recs)}" if recs else "-")
+        out.append(f"| {row['controller']} | " + " | ".join(cells) + " |")
+    return [*out, ""]
 
 
 def two_proportion_z(p1: float, p2: float, n1: int, n2: int) -> float | None:
