@@ -14,7 +14,7 @@ rest on the nominal plant, no disturbances. The run is stored in
 copy, ``scores.json``, the official ``leaderboard_entry.csv`` row, the resolved
 config, ``run.json``); the same command again reuses it while its fingerprint
 matches (``--force`` recomputes a stale one, ``--accept-code-change`` reuses it).
-Each robot gets ``summary.csv``, ``summary.md`` (with the published RealAI
+Each robot gets, over every controller stored in ``OUT``, ``summary.csv``, ``summary.md`` (with the published RealAI
 scores) and figures.
 """
 
@@ -91,9 +91,8 @@ def main(argv: list[str] | None = None) -> int:
             rec = lp.execute(opts.out, robot, ctrl, fp, parts)
             bar.set_postfix_str(f"RealAI {rec['realai_score']:.3f}")
     for robot in opts.robots:
-        labels = [c.label for c in opts.controllers[robot]] if args.controllers else None
         files = lp.write_summary(
-            opts.out / robot, robot, labels, plots=not args.no_plots, notes=notes
+            opts.out / robot, robot, None, plots=not args.no_plots, notes=notes
         )
         print(f"{robot}: table {files['md']} (and {files['csv'].name})")
     return 0

@@ -15,8 +15,8 @@ torque pulses; SPEC section 9), scored by the final state. Runs are stored in
 again runs only what is missing, and refuses runs made with another
 configuration or code unless ``--force`` (recompute) or ``--accept-code-change``
 (reuse, noted). Random criteria are seeded from ``--seed`` (default 0). Each
-robot gets ``summary.csv`` (fractions; a criterion with missing runs is left
-empty), ``summary.md`` (our rows beside the published ones, wall times), per-run
+robot gets, over every controller stored in ``OUT``, ``summary.csv`` (fractions; a
+criterion with missing runs is left empty), ``summary.md`` (our rows beside the published ones, wall times), per-run
 tables, the official ``benchmark_results.pkl`` and the figures.
 """
 
@@ -126,8 +126,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     for robot in opts.robots:
         rdir = opts.out / robot
-        labels = [c.label for c in opts.controllers[robot]] if args.controllers else None
-        files = lr.write_summary(rdir, robot, labels, plots=not args.no_plots, notes=notes)
+        files = lr.write_summary(rdir, robot, None, plots=not args.no_plots, notes=notes)
         print(f"{robot}: table {files['md']} (and {files['csv'].name})")
     return 0
 
