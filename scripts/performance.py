@@ -8,14 +8,14 @@
         --out results/simulation_v2
     python scripts/performance.py --summary-only --out results/simulation_v2
 
-Each controller runs once per robot (the protocol is deterministic): 10 s from
-rest on the nominal plant, no disturbances. The run is stored in
-``OUT/<robot>/data/<controller>/`` (official ``sim_swingup.csv`` and a gzipped
-copy, ``scores.json``, the official ``leaderboard_entry.csv`` row, the resolved
-config, ``run.json``); the same command again reuses it while its fingerprint
-matches (``--force`` recomputes a stale one, ``--accept-code-change`` reuses it).
-Each robot gets, over every controller stored in ``OUT``, ``summary.csv``, ``summary.md`` (with the published RealAI
-scores) and figures.
+Each controller runs once per robot (the protocol is deterministic): 10 s from rest on
+the nominal plant, no disturbances. The run is stored in
+``OUT/<robot>/data/<controller>/`` (official ``sim_swingup.csv`` and a gzipped copy,
+``scores.json``, the official ``leaderboard_entry.csv`` row, the resolved config,
+``run.json``); the same command again reuses it while its fingerprint matches
+(``--force`` recomputes a stale one, ``--accept-code-change`` reuses it). Each robot
+gets, over every controller stored in ``OUT``, ``summary.csv``, ``summary.md`` (with
+the published RealAI scores) and figures.
 """
 
 from __future__ import annotations

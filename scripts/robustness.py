@@ -9,15 +9,15 @@
     python scripts/robustness.py --summary-only --out results/robustness_v2
 
 Every run is 10 s from rest under one criterion's plant or conditions (model
-parameters, velocity noise, torque noise, torque step response, delay, random
-torque pulses; SPEC section 9), scored by the final state. Runs are stored in
-``OUT/<robot>/data/<controller>/runs.jsonl`` as they finish; the same command
-again runs only what is missing, and refuses runs made with another
-configuration or code unless ``--force`` (recompute) or ``--accept-code-change``
-(reuse, noted). Random criteria are seeded from ``--seed`` (default 0). Each
-robot gets, over every controller stored in ``OUT``, ``summary.csv`` (fractions; a
-criterion with missing runs is left empty), ``summary.md`` (our rows beside the published ones, wall times), per-run
-tables, the official ``benchmark_results.pkl`` and the figures.
+parameters, velocity noise, torque noise, torque step response, delay, random torque
+pulses; SPEC section 9), scored by the final state. Runs are stored in
+``OUT/<robot>/data/<controller>/runs.jsonl`` as they finish; the same command again
+runs only what is missing, and refuses runs made with another configuration or code
+unless ``--force`` (recompute) or ``--accept-code-change`` (reuse, noted). Random
+criteria are seeded from ``--seed`` (default 0). Each robot gets, over every
+controller stored in ``OUT``, ``summary.csv`` (fractions; a criterion with missing
+runs is left empty), ``summary.md`` (our rows beside the published ones, wall times),
+per-run tables, the official ``benchmark_results.pkl`` and the figures.
 """
 
 from __future__ import annotations
