@@ -105,3 +105,18 @@ def test_in_memory_run_is_scored_like_its_file():
     assert s["t_final"] == pytest.approx(0.02)
     with pytest.raises(ValueError, match="shape"):
         scoring.score_trajectory(T, X[:, :3])
+
+
+def test_balance_spread_reads_only_the_window() -> None:
+    from vimppi_controller.harness.scoring import balance_spread
+
+    T = np.arange(0.0, 10.5, 0.5)  # 21 samples: 10 torques from t = 5 on
+    X = np.zeros((len(T), 4))
+    X[T < 5.0, 3] = 9.0  # the swing-up: outside the window
+    X[T >= 5.0, 2] = np.where(np.arange(np.sum(T >= 5.0)) % 2, 0.3, -0.4)
+    U = np.zeros((len(T) - 1, 2))
+    U[T[:-1] >= 5.0, 0] = np.tile([1.0, -1.0], 5)[: int(np.sum(T[:-1] >= 5.0))]
+    b = balance_spread(T, X, U, 5.0)
+    assert b == {"max_abs_dq1": 0.4, "max_abs_dq2": 0.0, "torque_std_nm": pytest.approx(1.0)}
+    with pytest.raises(ValueError, match="no samples"):
+        balance_spread(T, X, U, 20.0)

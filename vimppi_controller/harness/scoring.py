@@ -153,6 +153,30 @@ def velocity_cost(T: Any, X: Any) -> float:
     return float(np.einsum("ij,i,ij", V[:-1], np.diff(T), V[:-1]))
 
 
+def balance_spread(T: Any, X: Any, U: Any, t_from: float) -> dict[str, float]:
+    """How calmly a controller holds the pendulum from ``t_from`` on.
+
+    ``T (N,)``, ``X (N, 4)``, ``U (N, 2)`` or ``(N - 1, 2)`` (an in-memory run:
+    the final state is dropped). Returns ``max |dq1|``, ``max |dq2|`` [rad/s] and
+    the torque std of the actuated joint(s) ``std(U)`` summed over joints [Nm]
+    over the samples with ``T >= t_from``; a balancing controller that chatters
+    shows large values although it stays up.
+    """
+    T = np.asarray(T, dtype=float)
+    X = np.asarray(X, dtype=float)
+    U = np.asarray(U, dtype=float)
+    if len(U) == len(T) - 1:
+        T, X = T[:-1], X[:-1]
+    sel = np.greater_equal(T, t_from)
+    if not np.any(sel):
+        raise ValueError(f"no samples at or after t = {t_from} s (the run ends at {T[-1]} s)")
+    return {
+        "max_abs_dq1": float(np.max(np.abs(X[sel, 2]))),
+        "max_abs_dq2": float(np.max(np.abs(X[sel, 3]))),
+        "torque_std_nm": float(np.sum(np.std(U[sel], axis=0))),
+    }
+
+
 def score_trajectory(
     T: Any,
     X: Any,

@@ -229,6 +229,7 @@ def write_summary(
             f"{round(r['tau_smoothness'], 3)} | {round(r['velocity_cost'], 2)} | "
             f"**{round(r['realai_score'], 3)}** |"
         )
+    md += _balance_table(robot_dir, rows)
     md += [
         "",
         "Published RealAI scores (simulation_v2 leaderboard):",
@@ -250,6 +251,34 @@ def write_summary(
     if plots and rows:
         files.update(_figures(robot_dir, robot, rows))
     return files
+
+
+def _balance_table(robot_dir: Path, rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Velocity and torque spread over seconds 5-10 of each stored run (balancing only)."""
+    from vimppi_controller.harness.scoring import balance_spread
+    from vimppi_controller.harness.trajectory import read_csv
+
+    out = [
+        "",
+        "Balancing, seconds 5-10 of the same runs (all controllers are up by then): a calm "
+        "controller holds the velocities near 0 with little torque.",
+        "",
+        "| controller | max abs dq1 [rad/s] | max abs dq2 [rad/s] | torque std [Nm] |",
+        "|---|---:|---:|---:|",
+    ]
+    for r in rows:
+        folder = robot_dir / lb.DATA_DIR / r["label"]
+        src = next((f for f in (folder / lb.CSV_FILE, folder / (lb.CSV_FILE + ".gz"))
+                    if f.is_file()), None)  # fmt: skip
+        if src is None:
+            continue
+        traj = read_csv(src)
+        b = balance_spread(traj.T, traj.X, traj.U, 5.0)
+        out.append(
+            f"| {r['label']} | {b['max_abs_dq1']:.3f} | {b['max_abs_dq2']:.3f} | "
+            f"{b['torque_std_nm']:.3f} |"
+        )
+    return out
 
 
 def _figures(robot_dir: Path, robot: str, rows: Sequence[Mapping[str, Any]]) -> dict[str, Path]:
