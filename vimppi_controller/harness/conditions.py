@@ -86,7 +86,7 @@ class Conditions:
         if not math.isfinite(self.u_responsiveness):
             raise ValueError(f"u_responsiveness must be finite, got {self.u_responsiveness!r}")
         if self.perturbation is not None:
-            pert = np.asarray(self.perturbation, dtype=float)
+            pert = np.array(self.perturbation, dtype=float)  # a copy: frozen below
             if pert.ndim != 2 or pert.shape[0] != 2 or not np.all(np.isfinite(pert)):
                 raise ValueError(
                     f"perturbation must be a finite (2, steps) array, got shape {pert.shape}"
