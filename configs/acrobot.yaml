@@ -36,3 +36,11 @@ warm_start:
   name: zero
   policy: null
   vmax: null
+
+stabilizer:
+  name: none           # none: MPPI everywhere (the paper) | lqr: LQR near the goal (configs/*_lqr.yaml)
+  lqr_Q: [1.0, 1.0, 0.1, 0.1]   # LQR weights on the wrapped error [q1, q2, dq1, dq2]
+  lqr_R: 1.0           # LQR weight on the actuated torque
+  enter: 1.0           # switch to LQR when e^T S e < enter (S: the Riccati solution)
+  leave: 2.0           # back to MPPI when e^T S e > leave
+  while_active: plan   # plan: MPPI keeps planning under LQR | skip: MPPI is not called

@@ -1,7 +1,7 @@
 """VIMPPI configuration: YAML files -> frozen, validated dataclasses.
 
-A config file is data only. Sections ``mppi``, ``detector`` and ``warm_start``
-map onto the dataclasses below; unknown keys, wrong types and bad names are
+A config file is data only. Sections ``mppi``, ``detector``, ``warm_start`` and
+``stabilizer`` map onto the dataclasses below; unknown keys, wrong types and bad names are
 errors that say what is valid, and a YAML syntax error names the file and line.
 A file may start from another one with ``extends: other.yaml`` (a path relative
 to the file, or the file name of one of the project's configs) and change only
@@ -34,6 +34,7 @@ from vimppi_controller.detectors import DETECTORS
 from vimppi_controller.fastmath import TRIG
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
+from vimppi_controller.stabilizer import STABILIZERS, WHILE_ACTIVE
 from vimppi_controller.warm_start import WARM_STARTS
 
 
@@ -193,6 +194,60 @@ class WarmStartConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class StabilizerConfig:
+    """A stabiliser near the goal that takes over from MPPI inside its region of attraction.
+
+    ``name``: ``none`` (MPPI everywhere: the paper's configuration) or ``lqr``
+    (continuous-time LQR on the controller's model linearised at the goal, on the
+    actuated joint; ``vimppi_controller/stabilizer.py``).
+
+    Attributes:
+        lqr_Q: diagonal LQR weights on the wrapped error ``[q1, q2, dq1, dq2]``
+            (named apart from ``mppi.Q`` so that bare overrides stay unambiguous).
+        lqr_R: LQR weight on the actuated torque [1/Nm^2] (> 0).
+        enter: switch to the stabiliser when ``e^T S e < enter`` (``S`` the
+            Riccati solution, ``e`` the wrapped error).
+        leave: switch back to MPPI when ``e^T S e > leave`` (``leave > enter``).
+        while_active: what MPPI does while the stabiliser holds: ``plan`` (keep
+            planning from the measured state every call, so its plan is warm when
+            the stabiliser lets go) or ``skip`` (no MPPI call: cheaper; the plan is
+            re-seeded by the warm start when the stabiliser lets go).
+    """
+
+    name: str = "none"
+    lqr_Q: tuple[float, float, float, float] = (1.0, 1.0, 0.1, 0.1)
+    lqr_R: float = 1.0
+    enter: float = 1.0
+    leave: float = 2.0
+    while_active: str = "plan"
+
+    def __post_init__(self) -> None:
+        if self.name not in STABILIZERS:
+            raise ConfigError(
+                f"unknown stabilizer {self.name!r}: choose one of {', '.join(STABILIZERS)}"
+            )
+        if self.while_active not in WHILE_ACTIVE:
+            raise ConfigError(
+                f"stabilizer.while_active must be one of {', '.join(WHILE_ACTIVE)}, "
+                f"got {self.while_active!r}"
+            )
+        Q = self.lqr_Q
+        if any(not (math.isfinite(q) and q >= 0.0) for q in Q) or not any(Q):
+            raise ConfigError(
+                f"stabilizer.lqr_Q must be four finite, non-negative weights, not all 0, got {Q}"
+            )
+        if not (math.isfinite(self.lqr_R) and self.lqr_R > 0.0):
+            raise ConfigError(f"stabilizer.lqr_R must be a positive number, got {self.lqr_R}")
+        if not (math.isfinite(self.enter) and self.enter > 0.0):
+            raise ConfigError(f"stabilizer.enter must be a positive number, got {self.enter}")
+        if not (math.isfinite(self.leave) and self.leave > self.enter):
+            raise ConfigError(
+                f"stabilizer.leave must be larger than stabilizer.enter ({self.enter}) for the "
+                f"switch's hysteresis, got {self.leave}"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
 class VIMPPIConfig:
     """Everything a ``VIMPPIController`` needs.
 
@@ -216,6 +271,7 @@ class VIMPPIConfig:
     mppi: MPPIConfig = dataclasses.field(default_factory=MPPIConfig)
     detector: DetectorConfig = dataclasses.field(default_factory=DetectorConfig)
     warm_start: WarmStartConfig = dataclasses.field(default_factory=WarmStartConfig)
+    stabilizer: StabilizerConfig = dataclasses.field(default_factory=StabilizerConfig)
 
     def __post_init__(self) -> None:
         try:
@@ -235,9 +291,16 @@ class VIMPPIConfig:
             raise ConfigError(f"torque_limit must be non-negative, got {self.torque_limit}")
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict in the YAML layout (``lambda`` spelled as in the files)."""
+        """Plain dict in the YAML layout (``lambda`` spelled as in the files).
+
+        The ``stabilizer`` section is left out while it is the default (``none``),
+        so the paper's configuration resolves to the same dict (and the same
+        leaderboard fingerprints) as before the section existed.
+        """
         out = _asdict(self)
         out["mppi"]["lambda"] = out["mppi"].pop("lambda_")
+        if self.stabilizer == StabilizerConfig():
+            del out["stabilizer"]
         return out
 
     def to_yaml(self) -> str:
@@ -252,6 +315,7 @@ SECTIONS: dict[str, type] = {
     "mppi": MPPIConfig,
     "detector": DetectorConfig,
     "warm_start": WarmStartConfig,
+    "stabilizer": StabilizerConfig,
 }
 
 

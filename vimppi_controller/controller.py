@@ -19,10 +19,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from vimppi_controller import costs, model, warm_start
+from vimppi_controller import costs, detectors, model, warm_start
 from vimppi_controller.abstract_controller import AbstractController
-from vimppi_controller.config import VIMPPIConfig, load_config
+from vimppi_controller.config import ConfigError, VIMPPIConfig, load_config
 from vimppi_controller.mppi import MPPIParams, MPPIState, PlanInfo, Planner, cast_tree
+from vimppi_controller.stabilizer import LQRStabilizer
 
 CONFIG_FILE = "vimppi_config.yaml"
 STATS_FILE = "vimppi_stats.json"
@@ -102,6 +103,18 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         self._t_internal = 0.0
         self._compiled = False
         self.compile_s = 0.0
+        st = cfg.stabilizer
+        self.stabilizer: LQRStabilizer | None = None
+        if st.name == "lqr":
+            try:
+                self.stabilizer = LQRStabilizer(
+                    self.model_params, cfg.goal, Q=st.lqr_Q, R=st.lqr_R,
+                    enter=st.enter, leave=st.leave,
+                )  # fmt: skip
+            except (ValueError, np.linalg.LinAlgError) as err:
+                raise ConfigError(f"stabilizer: {err}") from None
+        self._detect = jax.jit(self.planner.detect)
+        self._reset_switch_counters()
 
     # -- lifecycle -------------------------------------------------------------------
     def init_(self) -> None:
@@ -112,21 +125,43 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             # so that the first real call finds the compiled step
             u, _, info = self.planner.plan(self.params, self.state, np.zeros(4), 0.0)
             jax.block_until_ready((u, info))
+            if self.stabilizer is not None and self.config.detector.name == "model_mismatch":
+                ctx = detectors.DetectorContext(
+                    self.params.model, self.params.threshold, self.state.t_prev,
+                    self.state.x_prev, self.state.u_prev,
+                )  # fmt: skip
+                jax.block_until_ready(self._detect(ctx, self.state.x_prev, self.state.t_prev))
             self.compile_s = time.perf_counter() - start
             self._compiled = True
         self.reset_()
 
     def reset_(self) -> None:
-        """Forget the plan and the call history; the noise sequence restarts from the seed."""
+        """Forget the plan and the call history; the noise sequence restarts from the seed.
+
+        The stabiliser's switch starts inactive and its counters at 0.
+        """
         self.state = self.planner.initial_state(self.config.mppi.seed, self.dtype)
         self.last_info = None
         self._t_internal = 0.0
+        self._reset_switch_counters()
+
+    def _reset_switch_counters(self) -> None:
+        if self.stabilizer is not None:
+            self.stabilizer.reset()
+        self._calls = 0  # every call (with a stabiliser; MPPI's own count is state.n_calls)
+        self._stab_calls = 0  # calls whose torque came from the stabiliser
+        self._stab_entries = 0  # MPPI -> stabiliser switches
+        self._own_detections = 0  # disturbances seen while MPPI was not called (skip)
+        self._mppi_stale = False  # skip: MPPI's state predates the last stabiliser call
+        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None  # (t, x, u) applied
 
     def set_goal(self, x: Any) -> None:
         """Goal state ``[q1, q2, dq1, dq2]``; a new value does not recompile."""
         goal = np.asarray(x, dtype=float)
         if goal.shape != (4,):
             raise ValueError(f"goal must have shape (4,) = [q1, q2, dq1, dq2], got {goal.shape}")
+        if self.stabilizer is not None:
+            self.stabilizer.set_goal(goal)  # re-linearised at the new goal
         cost = self.params.cost._replace(goal=jnp.asarray(goal, self.dtype))
         self.params = self.params._replace(cost=cost)
 
@@ -151,17 +186,74 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             self._t_internal += self.config.controller_dt
         if not self._compiled:
             self.init_()
+        if self.stabilizer is not None:
+            return self._switched_output(xs, float(t))
         u, self.state, info = self.planner.plan(self.params, self.state, xs, float(t))
         self.last_info = info
         # a writable copy: the official get_control_output adds the compensation torques
         # in place, and np.asarray of a float64 JAX array is a read-only view
         return np.array(u, dtype=float)
 
+    def _disturbed(self, x: np.ndarray, t: float) -> bool:
+        """The configured detector on the previous call's time, state and *applied* torque."""
+        if self._prev is None:
+            return False
+        t_prev, x_prev, u_prev = self._prev
+        if self.config.detector.name == "call_gap":  # the same test as in the jitted step
+            return bool(t - t_prev > self.config.detector.threshold)
+        ctx = detectors.DetectorContext(
+            self.params.model, self.params.threshold,
+            jnp.asarray(t_prev, self.dtype), jnp.asarray(x_prev, self.dtype),
+            jnp.asarray(u_prev, self.dtype),
+        )  # fmt: skip
+        return bool(self._detect(ctx, jnp.asarray(x, self.dtype), jnp.asarray(t, self.dtype)))
+
+    def _switched_output(self, xs: np.ndarray, t: float) -> np.ndarray:
+        """One call with the stabiliser configured (``stabilizer.name: lqr``).
+
+        A detected disturbance (the perturbation wrapper's reset: a gap in ``t``)
+        resets the switch, so the decision is made afresh from the new state
+        against ``enter``. While the stabiliser holds, MPPI either keeps planning
+        from the measured state (``while_active: plan``; its record of the applied
+        torque is the stabiliser's, for the ``model_mismatch`` detector) or is not
+        called (``skip``; when the stabiliser lets go, MPPI's plan is re-seeded by
+        the warm start, as at a first call, without counting a detection).
+        """
+        stab = self.stabilizer
+        assert stab is not None
+        self._calls += 1
+        detected = self._disturbed(xs, t)
+        if detected:
+            stab.reset()
+        was_active = stab.switch.active
+        active = stab.update(xs)
+        self._stab_entries += int(active and not was_active)
+        skip = self.config.stabilizer.while_active == "skip"
+        if active:
+            u = stab.torque(xs)
+            self._stab_calls += 1
+            if skip:
+                self._own_detections += int(detected)
+                self._mppi_stale = True
+            else:
+                _, state, self.last_info = self.planner.plan(self.params, self.state, xs, t)
+                self.state = state._replace(u_prev=jnp.asarray(u, self.dtype))
+        else:
+            if self._mppi_stale:
+                # re-seed from the warm start; a disturbance here is counted by us
+                self._own_detections += int(detected)
+                self.state = self.state._replace(started=jnp.asarray(False))
+                self._mppi_stale = False
+            u_mppi, self.state, self.last_info = self.planner.plan(self.params, self.state, xs, t)
+            u = np.array(u_mppi, dtype=float)
+        self._prev = (t, xs.copy(), u.copy())
+        return u
+
     # -- diagnostics -----------------------------------------------------------------
     @property
     def n_detections(self) -> int:
         """Disturbances detected since the last reset."""
-        return int(self.state.n_detections)
+        return int(self.state.n_detections) + self._own_detections
 
     @property
     def n_invalid(self) -> int:
@@ -170,7 +262,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
 
     @property
     def n_calls(self) -> int:
-        return int(self.state.n_calls)
+        """Control calls since the last reset (with a stabiliser, those it handled too)."""
+        return self._calls if self.stabilizer is not None else int(self.state.n_calls)
 
     def stats(self) -> dict[str, Any]:
         """Counters and the last step's diagnostics as plain numbers."""
@@ -180,6 +273,14 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             "invalid_plans": self.n_invalid,
             "compile_s": self.compile_s,
         }
+        if self.stabilizer is not None:
+            out.update(
+                mppi_calls=int(self.state.n_calls),
+                stabilizer_calls=self._stab_calls,
+                stabilizer_fraction=self._stab_calls / max(self._calls, 1),
+                stabilizer_entries=self._stab_entries,
+                stabilizer_active=bool(self.stabilizer.switch.active),
+            )
         if self.last_info is not None:
             info = self.last_info
             out.update(

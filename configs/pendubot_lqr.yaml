@@ -1,0 +1,6 @@
+# VIMPPI for the pendubot with an LQR stabiliser at the top (issue 12, results/levers/lqr.md):
+# Table I's MPPI swings up; inside e^T S e < enter the LQR on the model linearised at the
+# upright holds the pendulum, until e^T S e > leave hands it back to MPPI.
+extends: pendubot.yaml
+stabilizer:
+  name: lqr
