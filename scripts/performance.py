@@ -77,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
                 notes.append(f"{p.reused_other_code} stored runs were made by other code")
             if p.stale and not args.force:
                 print(
-                    f"{robot}: stored runs differ from this command ({p.stale[0][1]} of "
+                    f"{parser.prog}: error: {robot}: stored runs differ from this command "
+                    f"({p.stale[0][1]} of "
                     f"{p.stale[0][0]}): pass --force to recompute, or --accept-code-change",
                     file=sys.stderr,
                 )

@@ -103,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
             if plan.stale and not args.force:
                 first = plan.stale[0]
                 print(
-                    f"{robot}: {len(plan.stale)} stored runs differ in {first[1]} from this "
+                    f"{parser.prog}: error: {robot}: {len(plan.stale)} stored runs differ in "
+                    f"{first[1]} from this "
                     f"command (first: {first[0]}); pass --force to recompute them, or "
                     "--accept-code-change to reuse runs whose config matches",
                     file=sys.stderr,

@@ -92,7 +92,9 @@ def test_robustness_quick_run_resumes_and_refuses_stale_runs(tmp_path: Path, cap
     args = _rob_args(tmp_path)
     args[args.index("ar-eapo:vmax=20")] = "ar-eapo:vmax=25"
     assert robustness.main(args) == 2
-    assert "--force" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert ": error: pendubot: 10 stored runs differ in config" in err
+    assert "--force" in err and len(err.strip().splitlines()) == 1
     assert robustness.main([*args, "--force"]) == 0
     new = lr.read_store(folder)
     assert set(new) == set(store) and all(
