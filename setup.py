@@ -52,6 +52,7 @@ setup(
         "stable-baselines3>=2.3",
         "gymnasium>=0.29",
         "pyyaml>=6.0",
+        "scipy>=1.10",  # the LQR stabiliser's Riccati solver (JAX needs it too)
         "matplotlib>=3.7",
         "tqdm>=4.60",
     ],
