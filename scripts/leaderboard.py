@@ -42,6 +42,7 @@ matplotlib.use("Agg")
 
 from vimppi_controller import registry
 from vimppi_controller.harness.stage import HARDWARE_DEFAULTS, hardware_model_protocol
+from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 
@@ -55,14 +56,6 @@ QUICK = {
     "out": "runs/leaderboard_quick",
 }
 FULL = {"runs": 20, "t_final": 60.0, "out": "results/leaderboard"}
-#: Environment of worker processes when there are several: one compute thread each,
-#: so that N workers on N cores do not oversubscribe them.
-SINGLE_THREAD_ENV = {
-    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_NUM_THREADS": "1",
-}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -89,27 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help=f"output folder (default {FULL['out']}; --quick: {QUICK['out']})",
     )
-    parser.add_argument("--samples", type=int, default=None, help="MPPI override: samples=N")
-    parser.add_argument("--horizon", type=int, default=None, help="MPPI override: horizon=N")
-    parser.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="[CONTROLLER:]KEY=VALUE",
-        help="config override, repeatable; without a prefix for the MPPI family",
-    )
-    parser.add_argument(
-        "--config",
-        action="append",
-        default=[],
-        metavar="[CONTROLLER:]FILE",
-        help="controller YAML config ({robot} is replaced); without a prefix for the MPPI family",
-    )
-    parser.add_argument(
-        "--policy",
-        default=None,
-        help="AR-EAPO policy per robot: pendubot=PATH,acrobot=PATH, or a path with {robot}",
-    )
+    options.add_controller_arguments(parser)
     parser.add_argument(
         "--workers",
         type=int,
@@ -375,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     workers = min(opts["workers"], max(1, len(plan.todo)))
-    env = {} if workers == 1 or args.threaded_workers else dict(SINGLE_THREAD_ENV)
+    env = {} if workers == 1 or args.threaded_workers else dict(options.SINGLE_THREAD_ENV)
     replace = [r for r, _ in plan.stale] + [
         r for r in plan.todo if lb.run_dir(out, r.robot, r.controller.name, r.seed) in plan.foreign
     ]

@@ -27,16 +27,9 @@ SINGLE_THREAD_ENV = {
 }
 
 
-def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick: str) -> None:
-    """Add the shared options to ``parser`` (``quick``: what ``--quick`` does)."""
-    parser.add_argument("--robot", default="both", help="pendubot | acrobot | both (default)")
-    parser.add_argument(
-        "--controllers",
-        default=None,
-        help="comma-separated registered controllers (default: vimppi,ar-eapo; valid: "
-        f"{', '.join(sorted(registry.CONTROLLERS))})",
-    )
-    parser.add_argument("--out", default=None, help=f"output folder (default {default_out})")
+def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--samples``, ``--horizon``, ``--set``, ``--config``, ``--policy``: how controllers are
+    built (shared with ``scripts/leaderboard.py``)."""
     parser.add_argument("--samples", type=int, default=None, help="MPPI override: samples=N")
     parser.add_argument("--horizon", type=int, default=None, help="MPPI override: horizon=N")
     parser.add_argument(
@@ -58,6 +51,19 @@ def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick
         default=None,
         help="AR-EAPO policy per robot: pendubot=PATH,acrobot=PATH, or a path with {robot}",
     )
+
+
+def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick: str) -> None:
+    """Add the shared options to ``parser`` (``quick``: what ``--quick`` does)."""
+    parser.add_argument("--robot", default="both", help="pendubot | acrobot | both (default)")
+    parser.add_argument(
+        "--controllers",
+        default=None,
+        help="comma-separated registered controllers (default: vimppi,ar-eapo; valid: "
+        f"{', '.join(sorted(registry.CONTROLLERS))})",
+    )
+    parser.add_argument("--out", default=None, help=f"output folder (default {default_out})")
+    add_controller_arguments(parser)
     parser.add_argument(
         "--label",
         action="append",
