@@ -135,19 +135,6 @@ class Conditions:
             torque if any(self.u_noise_sigmas) else None,
         )
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description (the perturbation as its pulse count and peak)."""
-        pert = self.perturbation
-        return {
-            "meas_noise_sigmas": list(self.meas_noise_sigmas),
-            "delay": self.delay,
-            "delay_mode": self.delay_mode,
-            "u_noise_sigmas": list(self.u_noise_sigmas),
-            "u_responsiveness": self.u_responsiveness,
-            "perturbation_peak_nm": None if pert is None else float(np.max(np.abs(pert))),
-            "noise_seed": self.noise_seed,
-        }
-
 
 def gaussian_pulses(
     t_final: float,

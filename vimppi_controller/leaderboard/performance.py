@@ -34,7 +34,7 @@ from typing import Any
 
 from vimppi_controller.harness import performance as pf
 from vimppi_controller.leaderboard import runs as lb
-from vimppi_controller.leaderboard.robustness import SuiteController, data_dir
+from vimppi_controller.leaderboard.robustness import SuiteController, data_dir, stored_status
 
 PROTOCOL_VERSION = "simulation_v2/1"
 SUMMARY_COLUMNS: tuple[str, ...] = ("controller", *pf.CRITERIA, "realai_score")
@@ -99,22 +99,12 @@ def plan(
         if not run_file.is_file():
             result.todo.append((robot, ctrl, fp, parts))
             continue
-        stored = json.loads(run_file.read_text())
-        if stored.get("fingerprint") == fp:
+        status = stored_status(json.loads(run_file.read_text()), fp, parts, accept_code_change)
+        if status in ("same", "other code"):
             result.done += 1
-        elif (
-            accept_code_change
-            and stored.get("fingerprint_parts", {}).get("config") == parts["config"]
-        ):
-            result.done += 1
-            result.reused_other_code += 1
+            result.reused_other_code += status == "other code"
         else:
-            what = (
-                "code"
-                if stored.get("fingerprint_parts", {}).get("config") == parts["config"]
-                else "config"
-            )
-            result.stale.append((f"{robot}/{ctrl.label}", what))
+            result.stale.append((f"{robot}/{ctrl.label}", status))
             if force:
                 result.todo.append((robot, ctrl, fp, parts))
     return result

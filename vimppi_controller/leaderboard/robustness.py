@@ -188,6 +188,20 @@ def fingerprint(
     return lb._sha256_json(parts), parts
 
 
+def stored_status(
+    stored: Mapping[str, Any], fp: str, parts: Mapping[str, str], accept_code_change: bool
+) -> str:
+    """How a stored run's fingerprint compares with the command's: ``same``; ``other code``
+    (the config matches and ``accept_code_change`` reuses it); else stale in ``code`` or
+    ``config``. Shared by the robustness and performance stores."""
+    if stored.get("fingerprint") == fp:
+        return "same"
+    same_config = (stored.get("fingerprint_parts") or {}).get("config") == parts["config"]
+    if same_config and accept_code_change:
+        return "other code"
+    return "code" if same_config else "config"
+
+
 @dataclass
 class SuitePlan:
     """What a command must run, per (robot, controller label)."""
@@ -223,21 +237,13 @@ def plan_suite(
             rec = stored.get(run.key)
             if rec is None:
                 plan.todo.append((robot, ctrl, run, fp, parts))
-            elif rec.get("fingerprint") == fp:
+                continue
+            status = stored_status(rec, fp, parts, accept_code_change)
+            if status in ("same", "other code"):
                 plan.done += 1
-            elif (
-                accept_code_change
-                and rec.get("fingerprint_parts", {}).get("config") == parts["config"]
-            ):
-                plan.done += 1
-                plan.reused_other_code += 1
+                plan.reused_other_code += status == "other code"
             else:
-                what = (
-                    "code"
-                    if rec.get("fingerprint_parts", {}).get("config") == parts["config"]
-                    else "config"
-                )
-                plan.stale.append((f"{robot}/{ctrl.label}/{run.key}", what, fp))
+                plan.stale.append((f"{robot}/{ctrl.label}/{run.key}", status, fp))
                 if force:
                     plan.todo.append((robot, ctrl, run, fp, parts))
     return plan
@@ -344,7 +350,8 @@ def run_suite(
     todo = sorted(plan.todo, key=lambda item: (item[0], item[1].label))
     if not todo:
         return report
-    replaced = {(r, c.label) for r, c, run, _, _ in todo if _is_stale(plan, r, c, run)}
+    stale = {name for name, _, _ in plan.stale}
+    replaced = {(r, c.label) for r, c, run, _, _ in todo if f"{r}/{c.label}/{run.key}" in stale}
     bar = tqdm(total=len(todo), desc="robustness runs", unit="run", disable=not progress)
     ok = 0
     wall0 = time.perf_counter()
@@ -400,11 +407,6 @@ def run_suite(
             folder = data_dir(out, robot, label)
             compact_store(folder, read_store(folder))
     return report
-
-
-def _is_stale(plan: SuitePlan, robot: str, ctrl: SuiteController, run: rb.RobustnessRun) -> bool:
-    name = f"{robot}/{ctrl.label}/{run.key}"
-    return any(s[0] == name for s in plan.stale)
 
 
 # ---------------------------------------------------------------------------
@@ -781,14 +783,3 @@ def write_figures(
         plt.close(fig)
         files[f"plot_{crit}"] = path
     return files
-
-
-def fraction_interval(passed: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score interval of a success fraction (for judging sampling error)."""
-    if n <= 0:
-        return (math.nan, math.nan)
-    p = passed / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
