@@ -527,6 +527,7 @@ def write_summary(
                 "run_cpu_s": float(sum(r.get("cpu_s", 0.0) for r in records)),
                 "records": records,
                 "resolved": info.get("resolved", {}),
+                "machine": info.get("machine", {}),
                 "partial": {
                     c: rb.criterion_score(c, [r for r in records if r["criterion"] == c])
                     for c in rb.CRITERIA
@@ -617,7 +618,20 @@ def _markdown(robot: str, rows: Sequence[Mapping[str, Any]], notes: Sequence[str
         )
     out += [
         "",
-        "Wall time is the sum of the simulation loops of the runs, CPU time the sum of their "
+        "Machine: "
+        + (
+            "; ".join(
+                sorted(
+                    {
+                        f"{r['machine'].get('cpu')}, {r['machine'].get('cores')} cores"
+                        for r in rows
+                        if r.get("machine")
+                    }
+                )
+            )
+            or "not recorded"
+        )
+        + ". Wall time is the sum of the simulation loops of the runs, CPU time the sum of their "
         "process CPU time (each run on one single-threaded worker process; several workers "
         "run in parallel, so a suite on 2 workers takes about half the summed time; on a "
         "loaded machine the wall time exceeds the CPU time).",
