@@ -1,8 +1,9 @@
 """VIMPPI configuration: YAML files -> frozen, validated dataclasses.
 
-A config file is data only. Sections ``mppi``, ``detector``, ``warm_start`` and
-``stabilizer`` map onto the dataclasses below; unknown keys, wrong types and bad names are
-errors that say what is valid, and a YAML syntax error names the file and line.
+A config file is data only. Sections ``mppi``, ``detector``, ``warm_start``,
+``stabilizer`` and ``estimator`` map onto the dataclasses below; unknown keys, wrong
+types and bad names are errors that say what is valid, and a YAML syntax error names
+the file and line.
 A file may start from another one with ``extends: other.yaml`` (a path relative
 to the file, or the file name of one of the project's configs) and change only
 what differs, which is how the hardware stage and the warm-start variants are
@@ -31,6 +32,7 @@ from typing import Any
 import yaml
 
 from vimppi_controller.detectors import DETECTORS
+from vimppi_controller.estimation import VELOCITY_FILTERS
 from vimppi_controller.fastmath import TRIG
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
@@ -248,6 +250,49 @@ class StabilizerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class EstimatorConfig:
+    """State estimation in front of the planner (``vimppi_controller/estimation.py``).
+
+    The defaults pass the measurement through unchanged (the paper's configuration).
+
+    Attributes:
+        delay: measurement delay to compensate [s]: the measured state is predicted
+            forward over it with the controller's model and the torques already sent
+            (0: none).
+        velocity_filter: ``none``, ``lowpass`` (first-order filter on the measured
+            velocities) or ``observer`` (the model predicts the velocities over each
+            call interval, the measurement corrects them).
+        velocity_gain: the filter's blend gain per call in ``(0, 1]`` (1: the
+            measurement; white noise is reduced by ``sqrt(g / (2 - g))``).
+        reset_gap: a gap between calls longer than this [s] (a reset, a new episode)
+            restarts the estimator from the measurement.
+    """
+
+    delay: float = 0.0
+    velocity_filter: str = "none"
+    velocity_gain: float = 1.0
+    reset_gap: float = 0.02
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.delay) and self.delay >= 0.0):
+            raise ConfigError(
+                f"estimator.delay must be a non-negative number of seconds, got {self.delay}"
+            )
+        if self.velocity_filter not in VELOCITY_FILTERS:
+            raise ConfigError(
+                f"unknown estimator.velocity_filter {self.velocity_filter!r}: choose one of "
+                f"{', '.join(VELOCITY_FILTERS)}"
+            )
+        if not 0.0 < self.velocity_gain <= 1.0:
+            raise ConfigError(
+                f"estimator.velocity_gain must lie in (0, 1] (1: no filtering), "
+                f"got {self.velocity_gain}"
+            )
+        if not (math.isfinite(self.reset_gap) and self.reset_gap > 0.0):
+            raise ConfigError(f"estimator.reset_gap must be positive, got {self.reset_gap}")
+
+
+@dataclasses.dataclass(frozen=True)
 class VIMPPIConfig:
     """Everything a ``VIMPPIController`` needs.
 
@@ -272,6 +317,7 @@ class VIMPPIConfig:
     detector: DetectorConfig = dataclasses.field(default_factory=DetectorConfig)
     warm_start: WarmStartConfig = dataclasses.field(default_factory=WarmStartConfig)
     stabilizer: StabilizerConfig = dataclasses.field(default_factory=StabilizerConfig)
+    estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
 
     def __post_init__(self) -> None:
         try:
@@ -293,14 +339,16 @@ class VIMPPIConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain dict in the YAML layout (``lambda`` spelled as in the files).
 
-        The ``stabilizer`` section is left out while it is the default (``none``),
-        so the paper's configuration resolves to the same dict (and the same
-        leaderboard fingerprints) as before the section existed.
+        The ``stabilizer`` and ``estimator`` sections are left out while they are at
+        their defaults, so the paper's configuration resolves to the same dict (and the
+        same leaderboard fingerprints) as before the sections existed.
         """
         out = _asdict(self)
         out["mppi"]["lambda"] = out["mppi"].pop("lambda_")
         if self.stabilizer == StabilizerConfig():
             del out["stabilizer"]
+        if self.estimator == EstimatorConfig():
+            del out["estimator"]
         return out
 
     def to_yaml(self) -> str:
@@ -316,6 +364,7 @@ SECTIONS: dict[str, type] = {
     "detector": DetectorConfig,
     "warm_start": WarmStartConfig,
     "stabilizer": StabilizerConfig,
+    "estimator": EstimatorConfig,
 }
 
 

@@ -23,6 +23,7 @@ from vimppi_controller import costs, detectors, model, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.config import ConfigError, VIMPPIConfig, load_config
 from vimppi_controller.mppi import MPPIParams, MPPIState, PlanInfo, Planner, cast_tree
+from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.stabilizer import LQRStabilizer
 
 CONFIG_FILE = "vimppi_config.yaml"
@@ -113,6 +114,13 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 )  # fmt: skip
             except (ValueError, np.linalg.LinAlgError) as err:
                 raise ConfigError(f"stabilizer: {err}") from None
+        est = cfg.estimator
+        estimator = StateEstimator(
+            self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
+            velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
+        )  # fmt: skip
+        #: the velocity filter and delay compensation in front of the planner (None: off)
+        self.estimator: StateEstimator | None = estimator if estimator.active else None
         self._detect = jax.jit(self.planner.detect)
         self._reset_switch_counters()
 
@@ -143,6 +151,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         self.state = self.planner.initial_state(self.config.mppi.seed, self.dtype)
         self.last_info = None
         self._t_internal = 0.0
+        if self.estimator is not None:
+            self.estimator.reset()
         self._reset_switch_counters()
 
     def _reset_switch_counters(self) -> None:
@@ -186,13 +196,19 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             self._t_internal += self.config.controller_dt
         if not self._compiled:
             self.init_()
+        t = float(t)
+        if self.estimator is not None:
+            xs = self.estimator.estimate(xs, t)
         if self.stabilizer is not None:
-            return self._switched_output(xs, float(t))
-        u, self.state, info = self.planner.plan(self.params, self.state, xs, float(t))
-        self.last_info = info
-        # a writable copy: the official get_control_output adds the compensation torques
-        # in place, and np.asarray of a float64 JAX array is a read-only view
-        return np.array(u, dtype=float)
+            u_out = self._switched_output(xs, t)
+        else:
+            u, self.state, self.last_info = self.planner.plan(self.params, self.state, xs, t)
+            # a writable copy: the official get_control_output adds the compensation
+            # torques in place, and np.asarray of a float64 JAX array is a read-only view
+            u_out = np.array(u, dtype=float)
+        if self.estimator is not None:
+            self.estimator.record(t, u_out)
+        return u_out
 
     def _disturbed(self, x: np.ndarray, t: float) -> bool:
         """The configured detector on the previous call's time, state and *applied* torque."""

@@ -1,0 +1,159 @@
+"""The estimator lever (issue 12): delay compensation and the velocity filters."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vimppi_controller import model as m
+from vimppi_controller.config import ConfigError, load_config
+from vimppi_controller.estimation import StateEstimator, TorqueHistory, noise_gain
+from vimppi_controller.harness.conditions import Conditions
+from vimppi_controller.harness.simulator import Simulator
+
+DT = 0.002
+
+
+def torque(t: float) -> tuple[float, float]:
+    """An open-loop test torque on the pendubot's motor [Nm]."""
+    return (1.5 * math.sin(3.0 * t) + 0.5 * math.cos(11.0 * t), 0.0)
+
+
+class Recorder:
+    """Applies ``torque(t)``; records the estimate made from each (delayed) measurement."""
+
+    def __init__(self, estimator: StateEstimator) -> None:
+        self.estimator = estimator
+        self.T: list[float] = []
+        self.X: list[np.ndarray] = []
+
+    def get_control_output(self, x: np.ndarray, t: float) -> np.ndarray:
+        self.T.append(t)
+        self.X.append(self.estimator.estimate(x, t))
+        u = np.array(torque(t))
+        self.estimator.record(t, u)
+        return u
+
+
+def _plant_and_model() -> tuple[Simulator, m.ModelParams]:
+    params = m.make_params("pendubot")
+    return Simulator(m.plant_params()), params
+
+
+@pytest.mark.parametrize("delay", [0.002, 0.01, 0.02, 0.04])
+def test_delay_compensation_recovers_the_undelayed_state_on_the_model(delay: float) -> None:
+    """In the harness with a posvel delay, the estimate equals the plant's present state."""
+    sim, params = _plant_and_model()
+    rec = Recorder(StateEstimator(params, delay=delay))
+    x0 = (0.3, -0.2, 0.0, 0.0)  # not at rest: early on the harness shows x0 itself
+    cond = Conditions(delay=delay, delay_mode="posvel")
+    res = sim.simulate(rec, t_final=1.0, x0=x0, conditions=cond)
+    lag = cond.delay_steps(DT)
+    assert lag == round(delay / DT)
+    X = np.asarray(rec.X)
+    true = res.X[: len(X)]
+    err = np.abs(X[lag:] - true[lag:]).max()
+    assert err < 1e-9, err
+    # without compensation the measurement is off by the motion over the delay
+    assert np.abs(res.X_meas[lag:] - true[lag:]).max() > 1e3 * max(err, 1e-12)
+
+
+def test_torque_history_pieces_follow_the_zero_order_hold() -> None:
+    h = TorqueHistory(window=0.1)
+    for k, u in enumerate([1.0, 2.0, 3.0]):
+        h.record(0.01 * k, (u, 0.0))
+    pieces = h.pieces(-0.005, 0.025)
+    assert [u[0] for u, _ in pieces] == [0.0, 1.0, 2.0, 3.0]  # 0 before the first call
+    np.testing.assert_allclose([d for _, d in pieces], [0.005, 0.01, 0.01, 0.005], atol=1e-15)
+    assert h.pieces(0.005, 0.005) == []
+    # old calls drop out of the window, the one acting at its start stays
+    for k in range(3, 40):
+        h.record(0.01 * k, (float(k), 0.0))
+    assert h.pieces(0.391 - 0.1, 0.391)[0][0][0] == 29.0
+
+
+def _filtered_velocity(kind: str, gain: float, v_meas: np.ndarray) -> np.ndarray:
+    """Filter a measured dq1 sequence of a pendulum held at the top (no torque)."""
+    params = m.make_params("pendubot")
+    est = StateEstimator(params, velocity_filter=kind, velocity_gain=gain)
+    out = []
+    for k, v in enumerate(v_meas):
+        t = DT * k
+        out.append(est.estimate([math.pi, 0.0, float(v), 0.0], t)[2])
+        est.record(t, (0.0, 0.0))
+    return np.asarray(out)
+
+
+@pytest.mark.parametrize("kind", ["lowpass", "observer"])
+def test_velocity_filter_step_response(kind: str) -> None:
+    """A step in the measured velocity is approached as ``1 - (1 - g)^k`` (lowpass exactly)."""
+    g = 0.2
+    v = np.r_[np.zeros(5), np.full(30, 0.5)]
+    out = _filtered_velocity(kind, g, v)
+    np.testing.assert_allclose(out[:5], 0.0, atol=1e-12)
+    expected = 0.5 * (1.0 - (1.0 - g) ** np.arange(1, 31))
+    if kind == "lowpass":
+        np.testing.assert_allclose(out[5:], expected, rtol=1e-12)
+    else:  # the model's own motion from the upright over 30 calls is small
+        np.testing.assert_allclose(out[5:], expected, atol=5e-3)
+        assert out[-1] > 0.49
+
+
+@pytest.mark.parametrize("kind", ["lowpass", "observer"])
+@pytest.mark.parametrize("gain", [0.1, 0.3])
+def test_velocity_filter_noise_gain(kind: str, gain: float) -> None:
+    """White noise on the velocity comes out reduced by ``sqrt(g / (2 - g))``."""
+    rng = np.random.default_rng(0)
+    noise = 0.2 * rng.standard_normal(6000)
+    out = _filtered_velocity(kind, gain, noise)
+    if kind == "observer":  # remove the upright's (unstable) drift fitted by the model
+        out = out - np.polyval(np.polyfit(np.arange(out.size), out, 3), np.arange(out.size))
+    ratio = out[200:].std() / 0.2
+    assert ratio == pytest.approx(noise_gain(gain), rel=0.05)
+
+
+def test_observer_has_no_lag_on_the_model() -> None:
+    """Noise-free measurements of the model itself pass the observer unchanged."""
+    sim, params = _plant_and_model()
+    rec = Recorder(StateEstimator(params, velocity_filter="observer", velocity_gain=0.1))
+    res = sim.simulate(rec, t_final=0.5, x0=(0.5, 0.3, 1.0, -2.0))
+    X = np.asarray(rec.X)
+    np.testing.assert_allclose(X, res.X[: len(X)], atol=1e-9)
+    low = Recorder(StateEstimator(params, velocity_filter="lowpass", velocity_gain=0.1))
+    res = sim.simulate(low, t_final=0.5, x0=(0.5, 0.3, 1.0, -2.0))
+    assert np.abs(np.asarray(low.X)[:, 2:] - res.X[: len(low.X), 2:]).max() > 0.1
+
+
+def test_a_call_gap_restarts_the_estimator() -> None:
+    params = m.make_params("pendubot")
+    est = StateEstimator(params, velocity_filter="lowpass", velocity_gain=0.1, reset_gap=0.02)
+    est.estimate([0.0, 0.0, 0.0, 0.0], 0.0)
+    est.record(0.0, (1.0, 0.0))
+    out = est.estimate([1.0, 2.0, 3.0, 4.0], 0.5)  # a reset of the perturbation wrapper
+    np.testing.assert_array_equal(out, [1.0, 2.0, 3.0, 4.0])
+    out = est.estimate([1.0, 2.0, 3.0, 4.0], 0.4)  # time ran backwards: a new episode
+    np.testing.assert_array_equal(out, [1.0, 2.0, 3.0, 4.0])
+
+
+def test_estimator_config_defaults_are_off_and_left_out_of_the_dict() -> None:
+    cfg = load_config(robot="pendubot")
+    assert "estimator" not in cfg.to_dict()
+    on = load_config(robot="pendubot", overrides=["estimator.delay=0.02"])
+    assert on.to_dict()["estimator"]["delay"] == 0.02
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("estimator.delay=-0.01", "non-negative"),
+        ("velocity_filter=kalman", "choose one of none, lowpass, observer"),
+        ("velocity_gain=0", r"\(0, 1\]"),
+        ("estimator.reset_gap=0", "positive"),
+        ("estimator.lag=0.01", "unknown key"),
+    ],
+)
+def test_bad_estimator_settings_are_clear_errors(override: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        load_config(robot="pendubot", overrides=[override])
