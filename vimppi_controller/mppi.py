@@ -15,9 +15,17 @@ Everything that may change at run time is a pytree argument: ``MPPIParams``
 3. Sample ``K`` noise sequences on the actuated joints, clip the perturbed
    torques to the limits (the passive joint stays exactly 0), roll them out.
 4. Weigh by ``softmax(-S / lambda)`` and add the weighted *clipped* noise, the
-   one that was actually rolled out, optionally smoothed along time.
+   one that was actually rolled out, optionally smoothed along time. ``lambda``
+   is fixed (``params.lam``), or, with ``Planner(adaptive_temperature=True)``,
+   found per call by bisection in ``log lambda`` so that the effective sample
+   size meets a target (``adaptive_temperature``).
 5. A plan that is not finite is rejected: the previous plan (shifted) is kept,
    counted in ``state.n_invalid`` and reported in ``info.valid``.
+
+Robust rollouts: ``params.draws`` may hold one model parameter set per sample
+(``model_draws``); sample ``k`` is then rolled out with set ``k``, while the
+detector, the warm start and the returned prediction ``info.X`` use the nominal
+``params.model``.
 """
 
 from __future__ import annotations
@@ -28,8 +36,16 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from vimppi_controller import costs, detectors, integrators, warm_start
+from vimppi_controller import costs, detectors, integrators, model_draws, warm_start
 from vimppi_controller.model import ModelParams
+
+#: Bisection steps of the adaptive temperature in ``log lambda``. From the default
+#: bounds ``[1e-3, 1e9]`` (a bracket of 27.6 in ``log lambda``) 20 steps leave a
+#: bracket of 2.6e-5. Measured at K = 1024 on normal, log-normal, exponential,
+#: two-cluster, very large and partly non-finite costs, targets 2 to 700: the ESS
+#: lands within 6e-5 of the target (relative; float32 and float64), 16 steps within
+#: 1.5e-3; each step costs about 2-3 us on this CPU. The tests allow 1 %.
+TEMPERATURE_BISECTIONS = 20
 
 
 class MPPIParams(NamedTuple):
@@ -41,6 +57,20 @@ class MPPIParams(NamedTuple):
     sigma: Any  # (2,) noise std per joint [Nm] (0 on passive joints)
     threshold: Any  # () detector threshold
     warm: Any  # warm-start pytree (AR-EAPO actor) or ()
+    # adaptive temperature (``TemperatureParams``), read only when the planner was
+    # built with ``adaptive_temperature=True``; () otherwise
+    temperature: Any = ()
+    # per-sample model draws ``{key: (scale (K,), offset (K,))}`` (``model_draws``); ()
+    # or {}: every sample uses ``model``
+    draws: Any = ()
+
+
+class TemperatureParams(NamedTuple):
+    """Target and bounds of the adaptive temperature (a pytree: new values do not recompile)."""
+
+    ess_target: Any  # () target effective sample size, 1 < ess_target < K
+    lam_min: Any  # () lower bound of lambda (> 0)
+    lam_max: Any  # () upper bound of lambda (> lam_min)
 
 
 class MPPIState(NamedTuple):
@@ -63,6 +93,7 @@ class PlanInfo(NamedTuple):
     cost_min: Any  # ()
     cost_mean: Any  # () over finite samples
     ess: Any  # () effective sample size 1 / sum(w^2)
+    lam: Any  # () temperature the weights used (the fixed one, or the adaptive choice)
     nan_count: Any  # () samples with a non-finite cost
     detected: Any  # () bool, a disturbance was detected at this call
     valid: Any  # () bool, the new plan was accepted
@@ -99,6 +130,52 @@ def mppi_weights(S: Any, lam: Any) -> tuple[Any, Any]:
     return jnp.where(finite, w, 0.0), finite
 
 
+def effective_sample_size(w: Any) -> Any:
+    """``1 / sum(w^2)`` of normalised weights ``w`` ``(K,)``: 1 (one sample) to ``K`` (uniform)."""
+    return 1.0 / jnp.sum(w * w)
+
+
+def adaptive_temperature(
+    S: Any, temperature: TemperatureParams, steps: int = TEMPERATURE_BISECTIONS
+) -> Any:
+    """The temperature whose ``mppi_weights(S, lambda)`` have the target effective sample size.
+
+    ESS grows monotonically with ``lambda`` (from 1 towards the number of finite
+    costs), so the target is bracketed by bisection in ``log lambda`` between
+    ``lam_min`` and ``lam_max``, ``steps`` times. Returns the upper end of the final
+    bracket, whose ESS is at least the target (up to rounding) and within about 1 %
+    of it with the default ``steps``. It returns ``lam_max`` when even that is too
+    cold (fewer finite costs than the target, or a huge cost spread) and
+    ``lam_min`` when even that meets the target (e.g. all costs equal). Non-finite
+    costs have weight 0 at every ``lambda``.
+
+    Args:
+        S: ``(K,)`` costs.
+        temperature: target and bounds.
+        steps: bisection steps (static).
+
+    Returns:
+        ``()`` temperature in ``[lam_min, lam_max]``.
+    """
+    dtype = S.dtype
+    target = jnp.asarray(temperature.ess_target, dtype)
+    lo = jnp.log(jnp.asarray(temperature.lam_min, dtype))
+    hi = jnp.log(jnp.asarray(temperature.lam_max, dtype))
+
+    def body(_: Any, bracket: tuple[Any, Any]) -> tuple[Any, Any]:
+        lo, hi = bracket
+        mid = 0.5 * (lo + hi)
+        w, _ = mppi_weights(S, jnp.exp(mid))
+        too_cold = effective_sample_size(w) < target
+        return jnp.where(too_cold, mid, lo), jnp.where(too_cold, hi, mid)
+
+    lam_min = jnp.asarray(temperature.lam_min, dtype)
+    lam_max = jnp.asarray(temperature.lam_max, dtype)
+    _, top = jax.lax.fori_loop(0, steps, body, (lo, hi))
+    # exactly lam_max when the bracket never closed from above (exp(log(x)) rounds)
+    return jnp.where(top == hi, lam_max, jnp.clip(jnp.exp(top), lam_min, lam_max))
+
+
 def smooth_sequence(dU: Any, window: int) -> Any:
     """Centred moving average along time of ``dU`` ``(H, n)``; edges use fewer points."""
     if window <= 1:
@@ -130,6 +207,10 @@ class Planner:
         rollout_unroll: horizon steps per iteration of the rollout loop; 0 unrolls
             the whole horizon (on XLA CPU 1.4-2.8x faster than a loop, whose
             per-iteration overhead dominates, at about 3x the compile time).
+        adaptive_temperature: find ``lambda`` per call for the target ESS of
+            ``params.temperature`` (``adaptive_temperature``) instead of using the
+            fixed ``params.lam``. Static: with ``False`` the step is today's
+            fixed-temperature computation.
     """
 
     def __init__(
@@ -145,6 +226,7 @@ class Planner:
         warm_start_name: str = "zero",
         smoothing_window: int = 1,
         rollout_unroll: int = 0,
+        adaptive_temperature: bool = False,
     ) -> None:
         if samples < 1 or horizon < 1:
             raise ValueError(f"samples and horizon must be >= 1, got {samples}, {horizon}")
@@ -160,6 +242,7 @@ class Planner:
                 f"rollout_unroll must be >= 0 (0: the whole horizon), got {rollout_unroll}"
             )
         self.unroll = min(int(rollout_unroll), self.horizon) or self.horizon
+        self.adaptive_temperature = bool(adaptive_temperature)
         options = integrator_options or {}
         self.integrator = integrator
         self.integrator_options: dict[str, Any] = dict(options)
@@ -171,7 +254,7 @@ class Planner:
         self.settings = (
             self.samples, self.horizon, self.mppi_dt, self.actuated, integrator,
             tuple(sorted(options.items())), detector, warm_start_name, self.smoothing_window,
-            self.unroll,
+            self.unroll, self.adaptive_temperature,
         )  # fmt: skip
         # Planners with the same static settings share one compiled step: a
         # leaderboard builds a controller per run and compiles only once.
@@ -219,6 +302,23 @@ class Planner:
         xs = self._rollout(model, x0, U[:, :, None])
         return jnp.concatenate([x0[None], jnp.stack([c[:, 0] for c in xs], -1)], 0)
 
+    def sample_models(self, params: MPPIParams) -> ModelParams:
+        """The model of the sampled rollouts: ``params.model`` with its draws applied.
+
+        Without draws (``()`` or ``{}``) this is ``params.model`` itself; with draws
+        the drawn leaves are ``(K,)`` (``model_draws.apply_draws``), which every
+        component step broadcasts elementwise against the ``(K,)`` state components.
+        """
+        if not params.draws:
+            return params.model
+        for name, (scale, offset) in params.draws.items():
+            if jnp.shape(scale) != (self.samples,) or jnp.shape(offset) != (self.samples,):
+                raise ValueError(
+                    f"model draws of {name!r} must have shape ({self.samples},) (one per "
+                    f"sample), got {jnp.shape(scale)} and {jnp.shape(offset)}"
+                )
+        return model_draws.apply_draws(params.model, params.draws)
+
     def sample(self, params: MPPIParams, key: Any, U: Any) -> tuple[Any, Any]:
         """Clipped samples ``V`` ``(H, 2, K)`` around ``U`` ``(H, 2)`` and their noise ``V - U``.
 
@@ -262,9 +362,13 @@ class Planner:
 
         key, sub = jax.random.split(state.key)
         V, dV = self.sample(params, sub, U0)
-        xs = self._rollout(model, x, V)
+        xs = self._rollout(self.sample_models(params), x, V)
         S = costs.trajectory_cost(params.cost, xs, U0, V)
-        w, finite = mppi_weights(S, params.lam)
+        if self.adaptive_temperature:
+            lam = adaptive_temperature(S, params.temperature)
+        else:
+            lam = params.lam
+        w, finite = mppi_weights(S, lam)
         S = jnp.where(finite, S, jnp.inf)
         s_min = jnp.min(S)
         dU = jnp.einsum("k,hjk->hj", w, jnp.where(finite[None, None, :], dV, 0.0))
@@ -279,7 +383,8 @@ class Planner:
         info = PlanInfo(
             cost_min=s_min,
             cost_mean=jnp.sum(jnp.where(finite, S, 0.0)) / n_finite,
-            ess=1.0 / jnp.sum(w * w),
+            ess=effective_sample_size(w),
+            lam=jnp.asarray(lam, dtype),
             nan_count=jnp.sum(~finite),
             detected=detected,
             valid=valid,
@@ -311,11 +416,15 @@ def cast_tree(tree: Any, dtype: Any) -> Any:
 
 
 __all__ = [
+    "TEMPERATURE_BISECTIONS",
     "MPPIParams",
     "MPPIState",
     "PlanInfo",
     "Planner",
+    "TemperatureParams",
+    "adaptive_temperature",
     "cast_tree",
+    "effective_sample_size",
     "mppi_weights",
     "shift_sequence",
     "smooth_sequence",
