@@ -1,9 +1,9 @@
 """VIMPPI configuration: YAML files -> frozen, validated dataclasses.
 
 A config file is data only. Sections ``mppi``, ``detector``, ``warm_start``,
-``stabilizer`` and ``estimator`` map onto the dataclasses below; unknown keys, wrong
-types and bad names are errors that say what is valid, and a YAML syntax error names
-the file and line.
+``stabilizer``, ``estimator`` and ``model_draws`` map onto the dataclasses below;
+unknown keys, wrong types and bad names are errors that say what is valid, and a
+YAML syntax error names the file and line.
 A file may start from another one with ``extends: other.yaml`` (a path relative
 to the file, or the file name of one of the project's configs) and change only
 what differs, which is how the hardware stage and the warm-start variants are
@@ -36,6 +36,7 @@ from vimppi_controller.estimation import VELOCITY_FILTERS
 from vimppi_controller.fastmath import TRIG
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
+from vimppi_controller.model_draws import check_ranges as check_draw_ranges
 from vimppi_controller.stabilizer import STABILIZERS, WHILE_ACTIVE
 from vimppi_controller.warm_start import WARM_STARTS
 
@@ -81,8 +82,20 @@ class MPPIConfig:
         samples: K, number of sampled control sequences.
         horizon: H, rollout steps.
         mppi_dt: rollout step and control-grid spacing [s].
-        lambda_: temperature of the softmax weights (YAML key ``lambda``).
-        alpha: ``gamma = lambda (1 - alpha)`` weighs the noise-coupling cost.
+        lambda_: temperature of the softmax weights (YAML key ``lambda``). With
+            ``ess_target`` it no longer sets the weights, only ``gamma``.
+        ess_target: 0 (default): the fixed temperature ``lambda``. A number with
+            ``1 < ess_target < samples``: the target effective sample size
+            ``1 / sum(w^2)`` [samples]; every call then finds the temperature by
+            bisection in ``log lambda`` within ``[lambda_min, lambda_max]``
+            (``mppi.adaptive_temperature``, ``mppi.TEMPERATURE_BISECTIONS`` steps,
+            ESS within 1e-4 of the target) and reports it as ``lam`` in the plan's
+            info and ``VIMPPIController.stats()``.
+        lambda_min, lambda_max: bounds of the adaptive temperature (``0 <
+            lambda_min < lambda_max``); the search returns a bound when the target
+            lies beyond it (e.g. fewer finite costs than the target).
+        alpha: ``gamma = lambda (1 - alpha)`` weighs the noise-coupling cost
+            (``lambda`` the configured value, also with ``ess_target``).
         sigma: noise standard deviation per joint [Nm] (only actuated joints).
         Q: stage weights on the world-frame error ``[q1, q1+q2, dq1, dq2]``.
         R: control weights on the sampled torques.
@@ -101,6 +114,9 @@ class MPPIConfig:
     horizon: int = 20
     mppi_dt: float = 0.02
     lambda_: float = 50.0
+    ess_target: float = 0.0
+    lambda_min: float = 1.0e-3
+    lambda_max: float = 1.0e9
     alpha: float = 1.0
     sigma: tuple[float, float] = (0.2, 0.2)
     Q: tuple[float, float, float, float] = (10.0, 1.0, 0.1, 0.1)
@@ -126,6 +142,17 @@ class MPPIConfig:
             )
         if not 0.0 <= self.alpha <= 1.0:
             raise ConfigError(f"mppi.alpha must lie in [0, 1], got {self.alpha}")
+        lam_lo, lam_hi = self.lambda_min, self.lambda_max
+        if not (math.isfinite(lam_lo) and math.isfinite(lam_hi) and 0.0 < lam_lo < lam_hi):
+            raise ConfigError(
+                "mppi.lambda_min and mppi.lambda_max must be finite with 0 < lambda_min < "
+                f"lambda_max, got {lam_lo} and {lam_hi}"
+            )
+        if self.ess_target != 0.0 and not 1.0 < self.ess_target < self.samples:
+            raise ConfigError(
+                "mppi.ess_target must be 0 (off: the fixed lambda) or lie strictly between 1 "
+                f"and samples ({self.samples}), got {self.ess_target}"
+            )
         for name in ("sigma", "Q", "R", "P"):
             if any(v < 0 for v in getattr(self, name)):
                 raise ConfigError(f"mppi.{name} must be non-negative, got {getattr(self, name)}")
@@ -293,6 +320,52 @@ class EstimatorConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class ModelDrawsConfig:
+    """Robust rollouts: model parameters drawn per MPPI sample (``model_draws.py``).
+
+    Off by default (both ranges empty: every sample uses the controller's model).
+    When on, the controller draws, once when it is built, one parameter set per
+    sample (K sets, sample 0 the nominal model), each parameter uniform on its
+    range and independent of the others; sample ``k``'s rollouts use set ``k``,
+    while the returned prediction, the warm start and the detector use the nominal
+    model. The draws are factors and offsets applied to the nominal model.
+
+    Attributes:
+        relative: ``{key: [low, high]}`` multiplicative factor ranges, e.g.
+            ``{m2: [0.75, 1.25]}`` (a parameter whose nominal value is 0 needs an
+            absolute range).
+        absolute: ``{key: [low, high]}`` additive offset ranges in the parameter's
+            units, e.g. ``{Ir: [0.0, 1.0e-4], b1: [-0.1, 0.1], cf1: [-0.2, 0.2]}``.
+            Coulomb friction draws (``cf1``, ``cf2``) switch the rollouts' Coulomb
+            terms on.
+        draw_seed: seed of the draws (a key's draws do not depend on the other
+            keys). Named apart from ``mppi.seed`` so that the bare override
+            ``seed=N`` keeps meaning the sampling seed.
+
+    Keys are the model's parameter keys (``model_draws.DRAW_KEYS``: ``MODEL_KEYS``
+    without ``tl1``/``tl2``), each in at most one of the two ranges, ``low <= high``.
+    Ranges that could make a mass, length, inertia, the gear ratio or gravity
+    non-positive (``Ir``: negative) are an error when the controller is built;
+    nothing is clipped. Damping and Coulomb friction may be drawn negative.
+    """
+
+    relative: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
+    absolute: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
+    draw_seed: int = 0
+
+    def __post_init__(self) -> None:
+        try:
+            check_draw_ranges(self.relative, self.absolute)
+        except ValueError as err:
+            raise ConfigError(f"model_draws: {err}") from None
+
+    @property
+    def enabled(self) -> bool:
+        """Whether any parameter is drawn."""
+        return bool(self.relative or self.absolute)
+
+
+@dataclasses.dataclass(frozen=True)
 class VIMPPIConfig:
     """Everything a ``VIMPPIController`` needs.
 
@@ -318,6 +391,7 @@ class VIMPPIConfig:
     warm_start: WarmStartConfig = dataclasses.field(default_factory=WarmStartConfig)
     stabilizer: StabilizerConfig = dataclasses.field(default_factory=StabilizerConfig)
     estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
+    model_draws: ModelDrawsConfig = dataclasses.field(default_factory=ModelDrawsConfig)
 
     def __post_init__(self) -> None:
         try:
@@ -349,6 +423,14 @@ class VIMPPIConfig:
             del out["stabilizer"]
         if self.estimator == EstimatorConfig():
             del out["estimator"]
+        # the same for the model_draws section and the adaptive-temperature keys
+        if self.model_draws == ModelDrawsConfig():
+            del out["model_draws"]
+        for section, names in _OMITTED_AT_DEFAULT.items():
+            default = SECTIONS[section]()
+            for name in names:
+                if getattr(getattr(self, section), name) == getattr(default, name):
+                    del out[section][name]
         return out
 
     def to_yaml(self) -> str:
@@ -365,6 +447,13 @@ SECTIONS: dict[str, type] = {
     "warm_start": WarmStartConfig,
     "stabilizer": StabilizerConfig,
     "estimator": EstimatorConfig,
+    "model_draws": ModelDrawsConfig,
+}
+
+#: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
+#: each out while it has its default value.
+_OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
+    "mppi": ("ess_target", "lambda_min", "lambda_max"),
 }
 
 
