@@ -19,10 +19,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from vimppi_controller import costs, detectors, model, warm_start
+from vimppi_controller import costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.config import ConfigError, VIMPPIConfig, load_config
-from vimppi_controller.mppi import MPPIParams, MPPIState, PlanInfo, Planner, cast_tree
+from vimppi_controller.mppi import (
+    MPPIParams,
+    MPPIState,
+    PlanInfo,
+    Planner,
+    TemperatureParams,
+    cast_tree,
+)
 from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.stabilizer import LQRStabilizer
 
@@ -61,8 +68,13 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         actuated = tuple(int(i) for i in np.flatnonzero(actuation))
         m = cfg.mppi
         options = m.integrator_options()
+        draws = cfg.model_draws
         # Coulomb terms are traced only when the model has them (competition model: cf = 0)
-        options["coulomb"] = bool(self.model_params.cf1 != 0.0 or self.model_params.cf2 != 0.0)
+        # or when they are drawn per sample
+        drawn_friction = any(k in draws.absolute for k in model_draws.COULOMB_KEYS)
+        options["coulomb"] = bool(
+            self.model_params.cf1 != 0.0 or self.model_params.cf2 != 0.0 or drawn_friction
+        )
         self.planner = Planner(
             samples=m.samples,
             horizon=m.horizon,
@@ -74,7 +86,19 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             warm_start_name=cfg.warm_start.name,
             smoothing_window=m.smoothing_window,
             rollout_unroll=m.rollout_unroll,
+            adaptive_temperature=m.ess_target > 0.0,
         )
+        #: per-sample model draws {key: (scale (K,), offset (K,))}, {} when off
+        self.model_draws: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        if draws.enabled:
+            try:
+                model_draws.check_physical(self.model_params, draws.relative, draws.absolute)
+                self.model_draws = model_draws.draw(
+                    draws.relative, draws.absolute, m.samples, draws.draw_seed
+                )
+                model_draws.check_mass_matrix(self.model_params, self.model_draws)
+            except ValueError as err:
+                raise ConfigError(f"model_draws: {err}") from None
         sigma = np.asarray(m.sigma, dtype=float) * actuation
         inv_sigma2 = np.divide(actuation, sigma**2, out=np.zeros(2), where=sigma > 0)
         warm = warm_start.load_warm_params(
@@ -96,6 +120,12 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 sigma=sigma,
                 threshold=cfg.detector.threshold,
                 warm=warm,
+                temperature=(
+                    TemperatureParams(m.ess_target, m.lambda_min, m.lambda_max)
+                    if m.ess_target > 0.0
+                    else ()
+                ),
+                draws=self.model_draws or (),
             ),
             self.dtype,
         )
@@ -303,6 +333,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 cost_min=float(info.cost_min),
                 cost_mean=float(info.cost_mean),
                 ess=float(info.ess),
+                lam=float(info.lam),
                 nan_count=int(info.nan_count),
             )
         return out
