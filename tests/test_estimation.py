@@ -72,6 +72,9 @@ def test_torque_history_pieces_follow_the_zero_order_hold() -> None:
     for k in range(3, 40):
         h.record(0.01 * k, (float(k), 0.0))
     assert h.pieces(0.391 - 0.1, 0.391)[0][0][0] == 29.0
+    at = h.torques_at(np.array([0.29, 0.3, 0.315, 1.0]))
+    np.testing.assert_array_equal(at[:, 0], [29, 30, 31, 39])
+    assert TorqueHistory(0.1).torques_at(np.array([0.0, 1.0])).tolist() == [[0.0, 0.0]] * 2
 
 
 def _filtered_velocity(kind: str, gain: float, v_meas: np.ndarray) -> np.ndarray:
@@ -157,3 +160,42 @@ def test_estimator_config_defaults_are_off_and_left_out_of_the_dict() -> None:
 def test_bad_estimator_settings_are_clear_errors(override: str, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         load_config(robot="pendubot", overrides=[override])
+
+
+class SquareRecorder(Recorder):
+    """A torque with jumps (as MPPI's are): a sine plus a square wave."""
+
+    def get_control_output(self, x: np.ndarray, t: float) -> np.ndarray:
+        self.X.append(self.estimator.estimate(x, t))
+        u = np.array((1.5 * math.sin(3.0 * t) + math.copysign(1.0, math.sin(17.0 * t)), 0.0))
+        self.estimator.record(t, u)
+        return u
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.01, 0.024, 0.04])
+@pytest.mark.parametrize(("noise", "tol_steps"), [(0.0, 0), (0.05, 0), (0.2, 2)])
+def test_delay_estimate_finds_the_harness_delay(delay: float, noise: float, tol_steps: int) -> None:
+    """From rest, under a torque with jumps, the estimate is the harness's delay after 2 s.
+
+    Exact without noise and at the hardware run's 0.05 rad/s; within two steps at 0.2.
+    """
+    sim, params = _plant_and_model()
+    est = StateEstimator(params, delay_estimate=True, delay_max=0.05, delay_memory=1.0)
+    cond = Conditions(
+        delay=delay, delay_mode="posvel" if delay else "None",
+        meas_noise_sigmas=(0.0, 0.0, noise, noise), noise_seed=3 if noise else None,
+    )  # fmt: skip
+    sim.simulate(SquareRecorder(est), t_final=2.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond)
+    assert abs(est.delay - cond.delay_steps(DT) * DT) <= tol_steps * DT + 1e-9
+    assert est.initial_delay == 0.0
+
+
+def test_delay_estimate_compensates_the_delay_it_found() -> None:
+    """Once the delay is found, the estimate is the plant's present state again."""
+    sim, params = _plant_and_model()
+    est = StateEstimator(params, delay_estimate=True, delay_max=0.05)
+    rec = SquareRecorder(est)
+    cond = Conditions(delay=0.02, delay_mode="posvel")
+    res = sim.simulate(rec, t_final=1.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond)
+    X = np.asarray(rec.X)
+    np.testing.assert_allclose(X[-100:], res.X[len(X) - 100 : len(X)], atol=1e-9)

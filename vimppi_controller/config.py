@@ -293,12 +293,20 @@ class EstimatorConfig:
             measurement; white noise is reduced by ``sqrt(g / (2 - g))``).
         reset_gap: a gap between calls longer than this [s] (a reset, a new episode)
             restarts the estimator from the measurement.
+        delay_estimate: estimate the delay online instead (``delay`` is then the value
+            used until the first estimate): the candidate among ``0, delay_step, ...,
+            delay_max`` [s] whose torque history best predicts the measured velocity
+            changes, errors forgotten over ``delay_memory`` [s].
     """
 
     delay: float = 0.0
     velocity_filter: str = "none"
     velocity_gain: float = 1.0
     reset_gap: float = 0.02
+    delay_estimate: bool = False
+    delay_max: float = 0.05
+    delay_step: float = 0.002
+    delay_memory: float = 1.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.delay) and self.delay >= 0.0):
@@ -317,6 +325,20 @@ class EstimatorConfig:
             )
         if not (math.isfinite(self.reset_gap) and self.reset_gap > 0.0):
             raise ConfigError(f"estimator.reset_gap must be positive, got {self.reset_gap}")
+        for name in ("delay_step", "delay_memory"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"estimator.{name} must be positive, got {value}")
+        if not (math.isfinite(self.delay_max) and self.delay_max >= self.delay):
+            raise ConfigError(
+                f"estimator.delay_max must be at least estimator.delay ({self.delay}), "
+                f"got {self.delay_max}"
+            )
+        if self.delay_estimate and self.delay_max / self.delay_step > 200:
+            raise ConfigError(
+                f"estimator.delay_max / delay_step gives {self.delay_max / self.delay_step:.0f} "
+                "candidate delays: at most 200 (raise delay_step)"
+            )
 
 
 @dataclasses.dataclass(frozen=True)

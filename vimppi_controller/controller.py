@@ -22,6 +22,7 @@ import numpy as np
 from vimppi_controller import costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.config import ConfigError, VIMPPIConfig, load_config
+from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.mppi import (
     MPPIParams,
     MPPIState,
@@ -30,7 +31,6 @@ from vimppi_controller.mppi import (
     TemperatureParams,
     cast_tree,
 )
-from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.stabilizer import LQRStabilizer
 
 CONFIG_FILE = "vimppi_config.yaml"
@@ -148,6 +148,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         estimator = StateEstimator(
             self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
             velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
+            delay_estimate=est.delay_estimate, delay_max=est.delay_max,
+            delay_step=est.delay_step, delay_memory=est.delay_memory,
         )  # fmt: skip
         #: the velocity filter and delay compensation in front of the planner (None: off)
         self.estimator: StateEstimator | None = estimator if estimator.active else None
@@ -319,6 +321,10 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             "invalid_plans": self.n_invalid,
             "compile_s": self.compile_s,
         }
+        if self.estimator is not None:
+            out["estimated_delay_s" if self.estimator.delay_estimator else "delay_s"] = (
+                self.estimator.delay
+            )
         if self.stabilizer is not None:
             out.update(
                 mppi_calls=int(self.state.n_calls),
@@ -418,3 +424,12 @@ def make_rk4mppi(robot: str, **kw: Any) -> VIMPPIController:
 def make_vimppi_ar_eapo(robot: str, **kw: Any) -> VIMPPIController:
     """``vimppi-ar-eapo``: variational rollouts, AR-EAPO warm start."""
     return build_vimppi(robot, "vimppi-ar-eapo", **kw)
+
+
+def make_vimppi_robust(robot: str, *, config: str | None = None, **kw: Any) -> VIMPPIController:
+    """``vimppi-robust``: the robot's robust configuration, ``configs/<robot>_robust.yaml``.
+
+    VIMPPI swings up; an LQR holds the top; the estimator filters the velocities and
+    compensates a measurement delay (issue 12, ``results/robustness_v2/README.md``).
+    """
+    return build_vimppi(robot, "vimppi", config=config or f"{robot}_robust", **kw)

@@ -24,6 +24,17 @@ so they need nothing the controller does not have:
   each held from its call to the next (the plant's zero-order hold), so that the
   planner plans from an estimate of the present state.
 
+* **Delay estimation** (``delay_estimate``): the delay is found online among
+  candidates ``0, delay_step, ..., delay_max``. For each candidate ``d_j`` the
+  velocity change between two measurements is predicted with the torque that
+  acted ``d_j`` earlier (trapezoidal accelerations of the model, which are affine
+  in the torque, so all candidates cost one model evaluation), and the squared
+  prediction errors are summed with a forgetting time of ``delay_memory``; the
+  candidate with the smallest sum is the delay compensated. The raw measurements
+  are used (not the filtered ones), so a delay hides neither behind the filter
+  nor behind noise, which averages out over the memory. A slow motor response
+  shows up as a delay too, and is compensated as one.
+
 Both predictions integrate the model with classic RK4, one step per piece of
 constant torque, in Python floats (a handful of model evaluations per call, no
 compilation). Before the first call, and across a gap in the call times longer
@@ -44,16 +55,20 @@ import numpy as np
 from vimppi_controller import model as m
 from vimppi_controller.model import ModelParams
 
+#: Tolerance [s] on call times when looking up the torque acting at a time.
+TIME_TOL = 1e-6
 #: Names of ``estimator.velocity_filter``.
 VELOCITY_FILTERS: tuple[str, ...] = ("none", "lowpass", "observer")
 
 
 def noise_gain(gain: float) -> float:
-    """Steady-state std ratio ``sqrt(g / (2 - g))`` of ``v = v + g (v_meas - v)`` for white noise."""
+    """Steady-state std ratio ``sqrt(g / (2 - g))`` of ``v += g (v_meas - v)``, white noise."""
     return math.sqrt(gain / (2.0 - gain))
 
 
-def rk4(p: ModelParams, x: Sequence[float], u: Sequence[float], h: float, coulomb: bool) -> list[float]:
+def rk4(
+    p: ModelParams, x: Sequence[float], u: Sequence[float], h: float, coulomb: bool
+) -> list[float]:
     """One RK4 step of length ``h`` [s] of the model ``p`` (Python floats), torque ``u`` held."""
 
     def f(z: Sequence[float]) -> tuple[float, float, float, float]:
@@ -90,6 +105,14 @@ class TorqueHistory:
         while len(self._calls) > 1 and self._calls[1][0] <= t - self.window:
             self._calls.popleft()
 
+    def torques_at(self, times: np.ndarray) -> np.ndarray:
+        """The torques ``(J, 2)`` acting at ``times`` ``(J,)`` (0 before the first call)."""
+        if not self._calls:
+            return np.zeros((len(times), 2))
+        tc = np.fromiter((c[0] for c in self._calls), float, len(self._calls))
+        uc = np.array([(0.0, 0.0)] + [c[1] for c in self._calls])
+        return uc[np.searchsorted(tc, times, side="right")]
+
     def pieces(self, t0: float, t1: float) -> list[tuple[tuple[float, float], float]]:
         out: list[tuple[tuple[float, float], float]] = []
         if t1 <= t0:
@@ -107,15 +130,84 @@ class TorqueHistory:
         return [(u, h) for u, h in out if h > 0.0]
 
 
+def acceleration_affine(
+    p: ModelParams, x: Sequence[float], coulomb: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """``ddq = a0 + G u`` at the state ``x``: ``a0`` ``(2,)`` [rad/s^2] and ``G`` ``(2, 2)``.
+
+    The model's accelerations are affine in the torque: ``M^-1 (B u + rest)``.
+    """
+    q1, q2, v1, v2 = (float(v) for v in x)
+    a0 = m.acceleration_terms(p, q1, q2, v1, v2, 0.0, 0.0, math, coulomb)
+    m00, m01, m11 = m.mass_terms(p, math.cos(q2))
+    b1, b2 = p.actuation
+    c0 = m.solve2(m00, m01, m11, b1, 0.0)
+    c1 = m.solve2(m00, m01, m11, 0.0, b2)
+    return np.asarray(a0, dtype=float), np.array([[c0[0], c1[0]], [c0[1], c1[1]]])
+
+
+class DelayEstimator:
+    """Which measurement delay explains the measured velocity changes best.
+
+    Args:
+        params: the controller's model (Python floats).
+        candidates: the delays considered [s], ascending.
+        memory: forgetting time of the summed squared errors [s].
+        coulomb: whether the model's Coulomb terms are evaluated.
+    """
+
+    def __init__(
+        self, params: ModelParams, candidates: Sequence[float], memory: float, coulomb: bool
+    ) -> None:
+        self.params = params
+        self.candidates = np.asarray(candidates, dtype=float)
+        self.memory = float(memory)
+        self.coulomb = coulomb
+        self.reset()
+
+    def reset(self) -> None:
+        self.errors = np.zeros(len(self.candidates))
+        self._prev: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.updates = 0
+
+    @property
+    def delay(self) -> float:
+        """The current estimate [s] (the smallest candidate before any evidence)."""
+        return float(self.candidates[int(np.argmin(self.errors))])
+
+    def update(self, x: Sequence[float], t: float, history: TorqueHistory) -> float:
+        """Feed the raw measurement ``x`` ``(4,)`` of call time ``t``; returns the estimate [s]."""
+        x = np.asarray(x, dtype=float)
+        a0, G = acceleration_affine(self.params, x, self.coulomb)
+        if self._prev is not None:
+            t0, x0, a00, G0 = self._prev
+            h = t - t0
+            if h > 0.0:
+                # the torque that acted over the interval if the delay were d_j
+                # (the zero-order hold of the torque sent at or before t0 - d_j)
+                # (the hold of the torque sent at or before t0 - d_j; TIME_TOL absorbs the
+                # rounding of accumulated call times)
+                U = history.torques_at(t0 - self.candidates + TIME_TOL)  # (J, 2)
+                pred = 0.5 * h * ((a00 + a0)[None, :] + U @ (G0 + G).T)  # (J, 2)
+                err = np.sum((x[2:] - x0[2:] - pred) ** 2, axis=1)
+                self.errors = self.errors * math.exp(-h / self.memory) + err
+                self.updates += 1
+        self._prev = (float(t), x, a0, G)
+        return self.delay
+
+
 class StateEstimator:
     """Velocity filter and delay compensation for one controller (see the module docstring).
 
     Args:
         params: the controller's model.
-        delay: measurement delay to compensate [s] (0: none).
+        delay: measurement delay to compensate [s] (0: none); with ``delay_estimate``
+            the value used until the first estimate.
         velocity_filter: ``none`` | ``lowpass`` | ``observer``.
         velocity_gain: blend gain ``g`` in ``(0, 1]`` per call (1: the measurement).
         reset_gap: a call gap longer than this [s] (or time running backwards) starts afresh.
+        delay_estimate: estimate the delay online (``DelayEstimator``) among
+            ``0, delay_step, ..., delay_max`` [s], forgetting over ``delay_memory`` [s].
     """
 
     def __init__(
@@ -126,6 +218,10 @@ class StateEstimator:
         velocity_filter: str = "none",
         velocity_gain: float = 1.0,
         reset_gap: float = 0.02,
+        delay_estimate: bool = False,
+        delay_max: float = 0.05,
+        delay_step: float = 0.002,
+        delay_memory: float = 1.0,
     ) -> None:
         if velocity_filter not in VELOCITY_FILTERS:
             raise ValueError(
@@ -138,23 +234,44 @@ class StateEstimator:
             raise ValueError(f"velocity_gain must lie in (0, 1], got {velocity_gain}")
         if not reset_gap > 0.0:
             raise ValueError(f"reset_gap must be positive, got {reset_gap}")
+        if delay_estimate and not (delay_step > 0.0 and delay_max >= delay and delay_memory > 0):
+            raise ValueError(
+                "delay estimation needs delay_step > 0, delay_memory > 0 and delay_max >= delay, "
+                f"got {delay_step}, {delay_memory}, {delay_max} (delay {delay})"
+            )
         self.params = params.as_floats()
         self.coulomb = bool(self.params.cf1 != 0.0 or self.params.cf2 != 0.0)
         self.delay = float(delay)
         self.velocity_filter = velocity_filter
         self.gain = float(velocity_gain)
         self.reset_gap = float(reset_gap)
+        self.delay_estimator: DelayEstimator | None = None
+        window = self.delay
+        if delay_estimate:
+            n = math.floor(delay_max / delay_step + 1e-9)
+            self.delay_estimator = DelayEstimator(
+                self.params, [delay_step * i for i in range(n + 1)], delay_memory, self.coulomb
+            )
+            window = delay_max
+        self.initial_delay = self.delay
         # the observer looks one call interval further back than the delay window
-        self.history = TorqueHistory(self.delay + self.reset_gap)
+        self.history = TorqueHistory(window + self.reset_gap)
         self.reset()
 
     @property
     def active(self) -> bool:
         """False when the estimator passes measurements through unchanged."""
-        return self.delay > 0.0 or (self.velocity_filter != "none" and self.gain < 1.0)
+        return (
+            self.delay > 0.0
+            or self.delay_estimator is not None
+            or (self.velocity_filter != "none" and self.gain < 1.0)
+        )
 
     def reset(self) -> None:
         self.history.clear()
+        if self.delay_estimator is not None:
+            self.delay_estimator.reset()
+            self.delay = self.initial_delay
         self._t_last: float | None = None  # time of the last call
         self._tau: float | None = None  # measurement time of the last filtered state
         self._x: list[float] | None = None  # the last filtered measurement
@@ -172,6 +289,10 @@ class StateEstimator:
         t = float(t)
         if self._t_last is not None and not 0.0 <= t - self._t_last <= self.reset_gap:
             self.reset()
+        if self.delay_estimator is not None:
+            self.delay_estimator.update(x, t, self.history)
+            if self.delay_estimator.updates:
+                self.delay = self.delay_estimator.delay
         tau = t - self.delay
         if self.velocity_filter == "none" or self._x is None or self._tau is None:
             filtered = x
@@ -183,7 +304,7 @@ class StateEstimator:
             g = self.gain
             filtered = x[:2] + [prior[i] + g * (x[i] - prior[i]) for i in (2, 3)]
         self._x, self._tau, self._t_last = filtered, tau, t
-        out = self.propagate(filtered, tau, t) if self.delay > 0.0 else filtered
+        out = self.propagate(filtered, tau, t) if tau < t else filtered
         return np.asarray(out, dtype=float)
 
     def record(self, t: float, u: Any) -> None:
@@ -191,4 +312,12 @@ class StateEstimator:
         self.history.record(t, np.asarray(u, dtype=float))
 
 
-__all__ = ["VELOCITY_FILTERS", "StateEstimator", "TorqueHistory", "noise_gain", "rk4"]
+__all__ = [
+    "VELOCITY_FILTERS",
+    "DelayEstimator",
+    "StateEstimator",
+    "TorqueHistory",
+    "acceleration_affine",
+    "noise_gain",
+    "rk4",
+]
