@@ -199,3 +199,16 @@ def test_delay_estimate_compensates_the_delay_it_found() -> None:
     res = sim.simulate(rec, t_final=1.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond)
     X = np.asarray(rec.X)
     np.testing.assert_allclose(X[-100:], res.X[len(X) - 100 : len(X)], atol=1e-9)
+
+
+@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
+def test_vimppi_robust_selects_the_robust_config(robot: str) -> None:
+    """``vimppi-robust`` is ``configs/<robot>_robust.yaml``: LQR, observer, delay estimate."""
+    from vimppi_controller import registry
+
+    ctrl = registry.make_controller("vimppi-robust", robot, overrides=["samples=16"])
+    cfg = ctrl.config
+    assert cfg == load_config(f"{robot}_robust", robot=robot, overrides=["samples=16"])
+    assert cfg.stabilizer.name == "lqr" and cfg.estimator.delay_estimate
+    assert ctrl.estimator is not None and ctrl.stabilizer is not None
+    assert cfg.mppi.samples == 16
