@@ -212,3 +212,22 @@ def test_vimppi_robust_selects_the_robust_config(robot: str) -> None:
     assert cfg.stabilizer.name == "lqr" and cfg.estimator.delay_estimate
     assert ctrl.estimator is not None and ctrl.stabilizer is not None
     assert cfg.mppi.samples == 16
+
+
+def test_delay_estimate_survives_gaps_and_steady_torque_but_not_a_reset() -> None:
+    """A perturbation reset (a call gap) and a long noisy balance keep the estimate."""
+    sim, params = _plant_and_model()
+    est = StateEstimator(params, delay_estimate=True, delay_max=0.05, delay_memory=1.0)
+    cond = Conditions(
+        delay=0.02, delay_mode="posvel", meas_noise_sigmas=(0, 0, 0.05, 0.05), noise_seed=1
+    )
+    sim.simulate(SquareRecorder(est), t_final=2.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond)
+    assert est.delay == pytest.approx(0.02)
+    rng = np.random.default_rng(0)
+    for k in range(5000):  # 10 s held at the top, a steady torque, noisy velocities
+        t = 5.0 + DT * k
+        est.estimate([math.pi, 0.0, *(0.05 * rng.standard_normal(2))], t)
+        est.record(t, (0.0, 0.0))
+    assert est.delay == pytest.approx(0.02)
+    est.reset()
+    assert est.delay == 0.0 and est.delay_estimator.updates == 0

@@ -32,15 +32,18 @@ so they need nothing the controller does not have:
   prediction errors are summed with a forgetting time of ``delay_memory``; the
   candidate with the smallest sum is the delay compensated. The raw measurements
   are used (not the filtered ones), so a delay hides neither behind the filter
-  nor behind noise, which averages out over the memory. A slow motor response
-  shows up as a delay too, and is compensated as one.
+  nor behind noise, which averages out over the memory. Old evidence is forgotten
+  only while new evidence comes in (the candidates' predictions differ: a
+  changing torque), so a long steady balance does not wash out what the swing-up
+  showed, and a reset of the perturbation wrapper keeps the estimate. A slow motor
+  response shows up as a delay too, and is compensated as one.
 
 Both predictions integrate the model with classic RK4, one step per piece of
 constant torque, in Python floats (a handful of model evaluations per call, no
 compilation). Before the first call, and across a gap in the call times longer
-than ``reset_gap`` (a reset of the perturbation wrapper, a new episode), no
-torque is known: the window is integrated with zero torque, which is what the
-harness applies before the first call.
+than ``reset_gap`` (a reset of the perturbation wrapper), no torque is known: the
+window is integrated with zero torque, which is what the harness applies before the
+first call.
 """
 
 from __future__ import annotations
@@ -57,6 +60,9 @@ from vimppi_controller.model import ModelParams
 
 #: Tolerance [s] on call times when looking up the torque acting at a time.
 TIME_TOL = 1e-6
+#: Spread [rad/s] of the candidates' predicted velocity changes at which the delay
+#: estimate forgets at its full rate (``delay_memory``); less spread, slower forgetting.
+EXCITATION = 0.01
 #: Names of ``estimator.velocity_filter``.
 VELOCITY_FILTERS: tuple[str, ...] = ("none", "lowpass", "observer")
 
@@ -166,9 +172,14 @@ class DelayEstimator:
         self.reset()
 
     def reset(self) -> None:
+        """Forget all evidence."""
         self.errors = np.zeros(len(self.candidates))
-        self._prev: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
         self.updates = 0
+        self.restart()
+
+    def restart(self) -> None:
+        """Forget the previous measurement (a gap in the calls), keep the evidence."""
+        self._prev: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def delay(self) -> float:
@@ -183,14 +194,17 @@ class DelayEstimator:
             t0, x0, a00, G0 = self._prev
             h = t - t0
             if h > 0.0:
-                # the torque that acted over the interval if the delay were d_j
-                # (the zero-order hold of the torque sent at or before t0 - d_j)
-                # (the hold of the torque sent at or before t0 - d_j; TIME_TOL absorbs the
-                # rounding of accumulated call times)
+                # the torque that acted over the interval if the delay were d_j (the hold
+                # of the torque sent at or before t0 - d_j; TIME_TOL absorbs the rounding
+                # of accumulated call times)
                 U = history.torques_at(t0 - self.candidates + TIME_TOL)  # (J, 2)
                 pred = 0.5 * h * ((a00 + a0)[None, :] + U @ (G0 + G).T)  # (J, 2)
                 err = np.sum((x[2:] - x0[2:] - pred) ** 2, axis=1)
-                self.errors = self.errors * math.exp(-h / self.memory) + err
+                # forget only as fast as new evidence comes in: while the candidates
+                # predict alike (a steady torque: balancing) the old evidence is kept
+                spread = float(np.max(pred.max(axis=0) - pred.min(axis=0)))
+                weight = min(1.0, (spread / EXCITATION) ** 2)
+                self.errors = self.errors * math.exp(-weight * h / self.memory) + err
                 self.updates += 1
         self._prev = (float(t), x, a0, G)
         return self.delay
@@ -268,10 +282,17 @@ class StateEstimator:
         )
 
     def reset(self) -> None:
-        self.history.clear()
+        """Start afresh (the controller's ``reset``): the delay estimate too."""
         if self.delay_estimator is not None:
             self.delay_estimator.reset()
             self.delay = self.initial_delay
+        self.restart()
+
+    def restart(self) -> None:
+        """After a gap in the calls: forget the measurements and torques, keep the delay."""
+        self.history.clear()
+        if self.delay_estimator is not None:
+            self.delay_estimator.restart()
         self._t_last: float | None = None  # time of the last call
         self._tau: float | None = None  # measurement time of the last filtered state
         self._x: list[float] | None = None  # the last filtered measurement
@@ -288,7 +309,7 @@ class StateEstimator:
         x = [float(v) for v in np.asarray(x, dtype=float)]
         t = float(t)
         if self._t_last is not None and not 0.0 <= t - self._t_last <= self.reset_gap:
-            self.reset()
+            self.restart()
         if self.delay_estimator is not None:
             self.delay_estimator.update(x, t, self.history)
             if self.delay_estimator.updates:
