@@ -231,3 +231,16 @@ def test_delay_estimate_survives_gaps_and_steady_torque_but_not_a_reset() -> Non
     assert est.delay == pytest.approx(0.02)
     est.reset()
     assert est.delay == 0.0 and est.delay_estimator.updates == 0
+
+
+@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
+def test_robust_hardware_config_plans_with_the_identified_model(robot: str) -> None:
+    """``<robot>_robust_hardware.yaml``: the robust config on the identified hardware model."""
+    from vimppi_controller.harness.stage import HARDWARE_MODEL
+
+    cfg = load_config(f"{robot}_robust_hardware", robot=robot)
+    base = load_config(f"{robot}_robust", robot=robot)
+    planned = {**m.COMPETITION_MODEL, **cfg.model}
+    assert {k: planned[k] for k in HARDWARE_MODEL} == pytest.approx(HARDWARE_MODEL, abs=1e-15)
+    assert cfg.controller_dt == 0.005
+    assert (cfg.stabilizer, cfg.estimator, cfg.mppi) == (base.stabilizer, base.estimator, base.mppi)

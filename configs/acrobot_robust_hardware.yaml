@@ -1,0 +1,13 @@
+# Robust VIMPPI for the acrobot on the real system (issue 12): configs/acrobot_robust.yaml
+# with the identified hardware model in the rollouts, the LQR and the estimator
+# (design C.1, model 1.0 as identified: damping, Coulomb friction, motor inertia; SPEC
+# section 9), and the hardware entries' 200 Hz loop. Friction-aware rollouts are what let
+# MPPI swing up and the LQR hold against the friction of the real joints.
+extends: acrobot_robust.yaml
+controller_dt: 0.005
+model:
+  Ir: 6.287203962819607e-05
+  b1: 0.001
+  b2: 0.001
+  cf1: 0.16
+  cf2: 0.12
