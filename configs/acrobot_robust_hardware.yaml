@@ -2,9 +2,13 @@
 # with the identified hardware model in the rollouts, the LQR and the estimator
 # (design C.1, model 1.0 as identified: damping, Coulomb friction, motor inertia; SPEC
 # section 9), and the hardware entries' 200 Hz loop. Friction-aware rollouts are what let
-# MPPI swing up and the LQR hold against the friction of the real joints.
+# MPPI swing up and the LQR hold against the friction of the real joints. The acrobot's
+# passive shoulder has the larger friction (0.16 N m): with sigma 0.2 MPPI stalled folded
+# (q2 near pi) in an 8 s probe; sigma 0.5 explores enough to swing up.
 extends: acrobot_robust.yaml
 controller_dt: 0.005
+mppi:
+  sigma: [0.5, 0.5]
 model:
   Ir: 6.287203962819607e-05
   b1: 0.001

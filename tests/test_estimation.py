@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -243,4 +244,6 @@ def test_robust_hardware_config_plans_with_the_identified_model(robot: str) -> N
     planned = {**m.COMPETITION_MODEL, **cfg.model}
     assert {k: planned[k] for k in HARDWARE_MODEL} == pytest.approx(HARDWARE_MODEL, abs=1e-15)
     assert cfg.controller_dt == 0.005
-    assert (cfg.stabilizer, cfg.estimator, cfg.mppi) == (base.stabilizer, base.estimator, base.mppi)
+    assert (cfg.stabilizer, cfg.estimator) == (base.stabilizer, base.estimator)
+    sigma = {"pendubot": 0.2, "acrobot": 0.5}[robot]  # the acrobot's passive friction
+    assert cfg.mppi == dataclasses.replace(base.mppi, sigma=(sigma, sigma))
