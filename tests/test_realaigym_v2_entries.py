@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 from conftest import load_script
 
+from vimppi_controller.config import load_config
 from vimppi_controller.harness import performance as pf
 from vimppi_controller.harness import robustness as rb
 
@@ -28,7 +29,7 @@ def test_every_robot_and_leaderboard_has_both_entries() -> None:
         for robot in ("pendubot", "acrobot")
         for board in COMMANDS
         for name in ("vimppi", "vimppi_ar_eapo")
-    }
+    } | {(robot, "robustness_v2", "con_vimppi_robust") for robot in ("pendubot", "acrobot")}
 
 
 @pytest.mark.parametrize("path", ENTRIES, ids=lambda p: "/".join(p.parts[-3:]))
@@ -44,7 +45,8 @@ def test_entry_names_its_robot_its_readme_and_its_command(path: Path) -> None:
         and isinstance(n.targets[0], ast.Name)
         and isinstance(n.value, ast.Constant)
     }
-    assert consts["ROBOT"] == robot and consts["DEFAULT_CONFIG"] == robot
+    config = f"{robot}_robust" if path.stem.endswith("_robust") else robot
+    assert consts["ROBOT"] == robot and consts["DEFAULT_CONFIG"] == config
     assert (path.parent / "readmes" / f"{path.stem[len('con_') :]}.md").is_file()
     if "ar_eapo" in path.stem:
         assert 'variant="vimppi-ar-eapo"' in path.read_text()
@@ -67,3 +69,18 @@ def test_entry_controller_runs_the_protocol(board: str, monkeypatch: pytest.Monk
         assert len(res.U) == 5000 and 0.0 <= scores["realai_score"] <= 1.0
         assert all(u == 0.0 for u in res.U[:, 0])  # the acrobot's shoulder is passive
     assert os.environ["VIMPPI_OVERRIDES"] == "samples=32;horizon=6"
+
+
+def test_robust_entry_is_the_robust_controller(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``con_vimppi_robust.py`` builds ``vimppi-robust``: the LQR and the estimator are on."""
+    monkeypatch.setenv("VIMPPI_OVERRIDES", "samples=32;horizon=6")
+    path = BASE / "pendubot" / "robustness_v2" / "con_vimppi_robust.py"
+    entry = load_script(path, "con_vimppi_robust")
+    assert entry.name == "vimppi_robust"
+    cfg = entry.controller.config
+    assert cfg == load_config("pendubot_robust", overrides=["samples=32", "horizon=6"])
+    assert cfg.stabilizer.name == "lqr" and cfg.estimator.delay_estimate
+    run = rb.protocol_runs("pendubot", ["time_delay"])[10]  # 0.02 s delay
+    assert rb.run_robustness(entry.controller, "pendubot", run).steps == 5000
+    stats = entry.controller.stats()
+    assert stats["calls"] == 5000 and 0.0 <= stats["estimated_delay_s"] <= 0.05
