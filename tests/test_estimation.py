@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -15,6 +17,9 @@ from vimppi_controller.harness.conditions import Conditions
 from vimppi_controller.harness.simulator import Simulator
 
 DT = 0.002
+#: float32 delay prediction against the float64 plant: 4.3e-6 measured (the largest over
+#: 0.002-0.04 s delays of a 1 s run at up to 9 rad/s), bound with a 2x margin
+F32_TOL = 1e-5
 
 
 def torque(t: float) -> tuple[float, float]:
@@ -44,10 +49,13 @@ def _plant_and_model() -> tuple[Simulator, m.ModelParams]:
 
 
 @pytest.mark.parametrize("delay", [0.002, 0.01, 0.02, 0.04])
-def test_delay_compensation_recovers_the_undelayed_state_on_the_model(delay: float) -> None:
+@pytest.mark.parametrize(("dtype", "tol"), [(jnp.float64, 1e-9), (jnp.float32, F32_TOL)])
+def test_delay_compensation_recovers_the_undelayed_state_on_the_model(
+    delay: float, dtype: Any, tol: float
+) -> None:
     """In the harness with a posvel delay, the estimate equals the plant's present state."""
     sim, params = _plant_and_model()
-    rec = Recorder(StateEstimator(params, delay=delay))
+    rec = Recorder(StateEstimator(params, delay=delay, dtype=dtype))
     x0 = (0.3, -0.2, 0.0, 0.0)  # not at rest: early on the harness shows x0 itself
     cond = Conditions(delay=delay, delay_mode="posvel")
     res = sim.simulate(rec, t_final=1.0, x0=x0, conditions=cond)
@@ -56,7 +64,7 @@ def test_delay_compensation_recovers_the_undelayed_state_on_the_model(delay: flo
     X = np.asarray(rec.X)
     true = res.X[: len(X)]
     err = np.abs(X[lag:] - true[lag:]).max()
-    assert err < 1e-9, err
+    assert err < tol, err
     # without compensation the measurement is off by the motion over the delay
     assert np.abs(res.X_meas[lag:] - true[lag:]).max() > 1e3 * max(err, 1e-12)
 
@@ -194,7 +202,7 @@ def test_delay_estimate_finds_the_harness_delay(delay: float, noise: float, tol_
 def test_delay_estimate_compensates_the_delay_it_found() -> None:
     """Once the delay is found, the estimate is the plant's present state again."""
     sim, params = _plant_and_model()
-    est = StateEstimator(params, delay_estimate=True, delay_max=0.05)
+    est = StateEstimator(params, delay_estimate=True, delay_max=0.05, dtype=jnp.float64)
     rec = SquareRecorder(est)
     cond = Conditions(delay=0.02, delay_mode="posvel")
     res = sim.simulate(rec, t_final=1.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond)

@@ -149,7 +149,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
             velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
             delay_estimate=est.delay_estimate, delay_max=est.delay_max,
-            delay_step=est.delay_step, delay_memory=est.delay_memory,
+            delay_step=est.delay_step, delay_memory=est.delay_memory, dtype=self.dtype,
         )  # fmt: skip
         #: the velocity filter and delay compensation in front of the planner (None: off)
         self.estimator: StateEstimator | None = estimator if estimator.active else None

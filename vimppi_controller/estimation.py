@@ -39,8 +39,9 @@ so they need nothing the controller does not have:
   response shows up as a delay too, and is compensated as one.
 
 Both predictions integrate the model with classic RK4, one step per piece of
-constant torque, in Python floats (a handful of model evaluations per call, no
-compilation). Before the first call, and across a gap in the call times longer
+constant torque: the observer's one call interval in Python floats, the delay
+prediction (up to ``delay / call period`` pieces) as one jitted scan in the
+controller's dtype. Before the first call, and across a gap in the call times longer
 than ``reset_gap`` (a reset of the perturbation wrapper), no torque is known: the
 window is integrated with zero torque, which is what the harness applies before the
 first call.
@@ -53,11 +54,16 @@ from collections import deque
 from collections.abc import Sequence
 from typing import Any
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
+from vimppi_controller import integrators
 from vimppi_controller import model as m
 from vimppi_controller.model import ModelParams
 
+#: The delay prediction's pieces are padded to a multiple of this (one compile per size).
+PIECE_BUCKET = 16
 #: Tolerance [s] on call times when looking up the torque acting at a time.
 TIME_TOL = 1e-6
 #: Spread [rad/s] of the candidates' predicted velocity changes at which the delay
@@ -152,6 +158,45 @@ def acceleration_affine(
     return np.asarray(a0, dtype=float), np.array([[c0[0], c1[0]], [c0[1], c1[1]]])
 
 
+class Propagator:
+    """RK4 through pieces of constant torque as one jitted scan (the delay prediction).
+
+    The model is baked into the compiled function; the pieces ``(u (N, 2), h (N,))``
+    are padded with ``h = 0`` steps (which RK4 leaves exact) to a multiple of
+    ``PIECE_BUCKET``, so each size compiles once.
+    """
+
+    def __init__(self, params: ModelParams, coulomb: bool, dtype: Any) -> None:
+        self.dtype = np.dtype(dtype)
+        step = integrators.get_integrator("rk4", coulomb=coulomb)
+        model = jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype), params)
+
+        def run(x0: Any, us: Any, hs: Any) -> Any:
+            def body(x: Any, uh: tuple[Any, Any]) -> tuple[Any, None]:
+                return step(model, x, uh[0], uh[1]), None
+
+            return jax.lax.scan(body, x0, (us, hs))[0]
+
+        self._run = jax.jit(run)
+
+    def compile(self, n: int) -> None:
+        """Compile the size that ``n`` pieces are padded to (before time starts)."""
+        self(np.zeros(4), [((0.0, 0.0), 0.0)] * max(n, 1))
+
+    def __call__(
+        self, x: Sequence[float], pieces: Sequence[tuple[tuple[float, float], float]]
+    ) -> np.ndarray:
+        n = -(-len(pieces) // PIECE_BUCKET) * PIECE_BUCKET
+        us = np.zeros((n, 2), self.dtype)
+        hs = np.zeros(n, self.dtype)
+        for i, (u, h) in enumerate(pieces):
+            us[i] = u
+            hs[i] = h
+        # NumPy arrays of the right dtype: jnp.asarray would cost more than the scan
+        out = self._run(np.asarray(x, self.dtype), us, hs)
+        return np.asarray(out, dtype=float)
+
+
 class DelayEstimator:
     """Which measurement delay explains the measured velocity changes best.
 
@@ -222,6 +267,8 @@ class StateEstimator:
         reset_gap: a call gap longer than this [s] (or time running backwards) starts afresh.
         delay_estimate: estimate the delay online (``DelayEstimator``) among
             ``0, delay_step, ..., delay_max`` [s], forgetting over ``delay_memory`` [s].
+        dtype: JAX dtype of the delay prediction (``Propagator``; the filters run in
+            Python floats).
     """
 
     def __init__(
@@ -236,6 +283,7 @@ class StateEstimator:
         delay_max: float = 0.05,
         delay_step: float = 0.002,
         delay_memory: float = 1.0,
+        dtype: Any = jnp.float32,
     ) -> None:
         if velocity_filter not in VELOCITY_FILTERS:
             raise ValueError(
@@ -268,6 +316,10 @@ class StateEstimator:
             )
             window = delay_max
         self.initial_delay = self.delay
+        #: the jitted delay prediction, compiled for the pieces of a 2 ms loop
+        self.propagator = Propagator(self.params, self.coulomb, dtype)
+        if window > 0.0:
+            self.propagator.compile(math.ceil(window / 0.002) + 2)
         # the observer looks one call interval further back than the delay window
         self.history = TorqueHistory(window + self.reset_gap)
         self.reset()
@@ -325,8 +377,9 @@ class StateEstimator:
             g = self.gain
             filtered = x[:2] + [prior[i] + g * (x[i] - prior[i]) for i in (2, 3)]
         self._x, self._tau, self._t_last = filtered, tau, t
-        out = self.propagate(filtered, tau, t) if tau < t else filtered
-        return np.asarray(out, dtype=float)
+        if tau < t:
+            return self.propagator(filtered, self.history.pieces(tau, t))
+        return np.asarray(filtered, dtype=float)
 
     def record(self, t: float, u: Any) -> None:
         """The torque ``u`` ``(2,)`` [Nm] returned at call time ``t``."""
@@ -336,6 +389,7 @@ class StateEstimator:
 __all__ = [
     "VELOCITY_FILTERS",
     "DelayEstimator",
+    "Propagator",
     "StateEstimator",
     "TorqueHistory",
     "acceleration_affine",
