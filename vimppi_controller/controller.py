@@ -216,7 +216,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         """Torques ``(2,)`` [Nm] for the measured state ``x`` ``(4,)`` at time ``t`` [s].
 
         ``t`` is the harness time (simulation) or wall-clock time (hardware);
-        ``None`` advances an internal clock by ``controller_dt``.
+        ``None`` advances an internal clock by ``controller_dt``. With an ``estimator``
+        configured, MPPI and the stabiliser see its estimate (filtered velocities, the
+        measurement predicted over the delay) instead of ``x``.
         """
         xs = np.asarray(x, dtype=float)
         if xs.shape != (4,):
