@@ -435,19 +435,16 @@ class VIMPPIConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain dict in the YAML layout (``lambda`` spelled as in the files).
 
-        The ``stabilizer`` and ``estimator`` sections are left out while they are at
-        their defaults, so the paper's configuration resolves to the same dict (and the
-        same leaderboard fingerprints) as before the sections existed.
+        The sections and keys added after the paper's configuration was fingerprinted
+        (``stabilizer``, ``estimator``, ``model_draws``, the adaptive-temperature keys)
+        are left out while they are at their defaults, so that configuration resolves to
+        the same dict (and the same leaderboard fingerprints) as before they existed.
         """
         out = _asdict(self)
         out["mppi"]["lambda"] = out["mppi"].pop("lambda_")
-        if self.stabilizer == StabilizerConfig():
-            del out["stabilizer"]
-        if self.estimator == EstimatorConfig():
-            del out["estimator"]
-        # the same for the model_draws section and the adaptive-temperature keys
-        if self.model_draws == ModelDrawsConfig():
-            del out["model_draws"]
+        for section in _SECTIONS_OMITTED_AT_DEFAULT:
+            if getattr(self, section) == SECTIONS[section]():
+                del out[section]
         for section, names in _OMITTED_AT_DEFAULT.items():
             default = SECTIONS[section]()
             for name in names:
@@ -472,6 +469,9 @@ SECTIONS: dict[str, type] = {
     "model_draws": ModelDrawsConfig,
 }
 
+#: Sections added after the paper's configuration was fingerprinted: ``to_dict``
+#: leaves each out while it equals its default.
+_SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = ("stabilizer", "estimator", "model_draws")
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.
 _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {

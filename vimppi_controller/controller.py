@@ -21,7 +21,7 @@ import numpy as np
 
 from vimppi_controller import costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
-from vimppi_controller.config import ConfigError, VIMPPIConfig, load_config
+from vimppi_controller.config import ConfigError, EstimatorConfig, VIMPPIConfig, load_config
 from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.mppi import (
     MPPIParams,
@@ -144,15 +144,17 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 )  # fmt: skip
             except (ValueError, np.linalg.LinAlgError) as err:
                 raise ConfigError(f"stabilizer: {err}") from None
-        est = cfg.estimator
-        estimator = StateEstimator(
-            self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
-            velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
-            delay_estimate=est.delay_estimate, delay_max=est.delay_max,
-            delay_step=est.delay_step, delay_memory=est.delay_memory, dtype=self.dtype,
-        )  # fmt: skip
         #: the velocity filter and delay compensation in front of the planner (None: off)
-        self.estimator: StateEstimator | None = estimator if estimator.active else None
+        self.estimator: StateEstimator | None = None
+        est = cfg.estimator
+        if est != EstimatorConfig():  # the default passes measurements through: build nothing
+            estimator = StateEstimator(
+                self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
+                velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
+                delay_estimate=est.delay_estimate, delay_max=est.delay_max,
+                delay_step=est.delay_step, delay_memory=est.delay_memory, dtype=self.dtype,
+            )  # fmt: skip
+            self.estimator = estimator if estimator.active else None
         self._detect = jax.jit(self.planner.detect)
         self._reset_switch_counters()
 

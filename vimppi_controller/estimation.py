@@ -316,9 +316,11 @@ class StateEstimator:
             )
             window = delay_max
         self.initial_delay = self.delay
-        #: the jitted delay prediction, compiled for the pieces of a 2 ms loop
-        self.propagator = Propagator(self.params, self.coulomb, dtype)
+        #: the jitted delay prediction, compiled for the pieces of a 2 ms loop (None
+        #: without a delay: the observer's one interval runs in Python floats)
+        self.propagator: Propagator | None = None
         if window > 0.0:
+            self.propagator = Propagator(self.params, self.coulomb, dtype)
             self.propagator.compile(math.ceil(window / 0.002) + 2)
         # the observer looks one call interval further back than the delay window
         self.history = TorqueHistory(window + self.reset_gap)
@@ -377,7 +379,8 @@ class StateEstimator:
             g = self.gain
             filtered = x[:2] + [prior[i] + g * (x[i] - prior[i]) for i in (2, 3)]
         self._x, self._tau, self._t_last = filtered, tau, t
-        if tau < t:
+        if tau < t:  # a delay (fixed or estimated) > 0: the propagator exists
+            assert self.propagator is not None
             return self.propagator(filtered, self.history.pieces(tau, t))
         return np.asarray(filtered, dtype=float)
 
