@@ -28,17 +28,21 @@ def torque(t: float) -> tuple[float, float]:
 
 
 class Recorder:
-    """Applies ``torque(t)``; records the estimate made from each (delayed) measurement."""
+    """Applies ``torque(t)``; records the estimate made from each (delayed) measurement.
 
-    def __init__(self, estimator: StateEstimator) -> None:
+    ``joint``: the motor the torque drives (1 for the acrobot's elbow).
+    """
+
+    def __init__(self, estimator: StateEstimator, joint: int = 0) -> None:
         self.estimator = estimator
+        self.joint = joint
         self.T: list[float] = []
         self.X: list[np.ndarray] = []
 
     def get_control_output(self, x: np.ndarray, t: float) -> np.ndarray:
         self.T.append(t)
         self.X.append(self.estimator.estimate(x, t))
-        u = np.array(torque(t))
+        u = np.array(torque(t))[:: 1 - 2 * self.joint]
         self.estimator.record(t, u)
         return u
 
@@ -138,6 +142,65 @@ def test_observer_has_no_lag_on_the_model() -> None:
     assert np.abs(np.asarray(low.X)[:, 2:] - res.X[: len(low.X), 2:]).max() > 0.1
 
 
+@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
+def test_position_gain_reads_the_velocity_off_noise_free_positions(robot: str) -> None:
+    """Velocity noise of 0.5 rad/s, exact positions: ``k = 1`` leaves about ``g`` of it.
+
+    The observer alone (``g = 0.05``) leaves ``sqrt(g / (2 - g))`` = 0.16 of the noise; with
+    the position correction the prior is exact to ``h / 2`` times the acceleration error
+    (none here: the model is the plant), so what is left is ``g`` times the noise.
+    """
+    params = m.make_params(robot)
+    sim = Simulator(m.plant_params())
+    cond = Conditions(meas_noise_sigmas=(0.0, 0.0, 0.5, 0.5), noise_seed=4)
+    x0 = (0.4, -0.3, 1.0, -2.0)
+    errs = {}
+    for k in (0.0, 1.0):
+        est = StateEstimator(params, velocity_filter="observer", velocity_gain=0.05, position_gain=k)
+        rec = Recorder(est, joint=int(robot == "acrobot"))
+        res = sim.simulate(rec, t_final=1.0, x0=x0, conditions=cond)
+        X = np.asarray(rec.X)
+        errs[k] = (X[50:, 2:] - res.X[50 : len(X), 2:]).std()
+    assert errs[0.0] / 0.5 == pytest.approx(noise_gain(0.05), rel=0.25)
+    assert errs[1.0] / 0.5 == pytest.approx(0.05, rel=0.25)
+
+
+def test_position_gain_has_no_lag_and_corrects_a_wrong_model() -> None:
+    """Noise-free: on the model the estimate is the state; on a plant with m2 x 1.25 the
+    position correction keeps the velocity within ``h / 2`` times the acceleration error,
+    where the plain observer at the same ``g`` drifts away."""
+    sim, params = _plant_and_model()
+    x0 = (0.5, 0.3, 1.0, -2.0)
+    est = StateEstimator(params, velocity_filter="observer", velocity_gain=0.05, position_gain=1.0)
+    rec = Recorder(est)
+    res = sim.simulate(rec, t_final=0.5, x0=x0)
+    np.testing.assert_allclose(np.asarray(rec.X), res.X[: len(rec.X)], atol=1e-9)
+    wrong = Simulator(m.plant_params({"m2": 1.25 * m.COMPETITION_MODEL["m2"]}))
+    err = {}
+    for k in (0.0, 1.0):
+        est = StateEstimator(params, velocity_filter="observer", velocity_gain=0.05, position_gain=k)
+        rec = Recorder(est)
+        res = wrong.simulate(rec, t_final=0.5, x0=x0)
+        err[k] = np.abs(np.asarray(rec.X)[:, 2:] - res.X[: len(rec.X), 2:]).max()
+    assert err[1.0] < 0.02 < 10 * err[1.0] < err[0.0]
+
+
+def test_position_correction_skips_an_interval_whose_delay_changed() -> None:
+    """A jump of the compensated delay must not read its time shift as a velocity."""
+    params = m.make_params("pendubot")
+    est = StateEstimator(
+        params, delay=DT, velocity_filter="observer", velocity_gain=0.05, position_gain=1.0
+    )
+    est.estimate([math.pi, 0.0, 0.0, 0.0], 0.0)
+    est.record(0.0, (0.0, 0.0))
+    est.delay = 2 * DT  # as the delay estimate does between two calls
+    out = est.estimate([math.pi + 0.01, 0.0, 0.0, 0.0], DT)
+    assert abs(out[2]) < 0.01  # not 0.01 / h = 5 rad/s
+    est.record(DT, (0.0, 0.0))  # the next interval's delay is unchanged: corrected again
+    out = est.estimate([math.pi + 0.02, 0.0, 0.0, 0.0], 2 * DT)
+    assert out[2] > 1.0
+
+
 def test_a_call_gap_restarts_the_estimator() -> None:
     params = m.make_params("pendubot")
     est = StateEstimator(params, velocity_filter="lowpass", velocity_gain=0.1, reset_gap=0.02)
@@ -163,6 +226,8 @@ def test_estimator_config_defaults_are_off_and_left_out_of_the_dict() -> None:
         ("velocity_filter=kalman", "choose one of none, lowpass, observer"),
         ("velocity_gain=0", r"\(0, 1\]"),
         ("estimator.reset_gap=0", "positive"),
+        ("estimator.position_gain=1.5", r"\[0, 1\]"),
+        ("estimator.position_gain=1", "set estimator.velocity_filter to observer"),
         ("estimator.lag=0.01", "unknown key"),
     ],
 )

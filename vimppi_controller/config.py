@@ -291,6 +291,9 @@ class EstimatorConfig:
             call interval, the measurement corrects them).
         velocity_gain: the filter's blend gain per call in ``(0, 1]`` (1: the
             measurement; white noise is reduced by ``sqrt(g / (2 - g))``).
+        position_gain: ``k`` in ``[0, 1]`` (observer only): the predicted velocities are
+            first corrected by ``k`` times the measured positions' departure from the
+            prediction over the interval (the velocity read off the encoders; 0: off).
         reset_gap: a gap between calls longer than this [s] (a reset, a new episode)
             restarts the estimator from the measurement.
         delay_estimate: estimate the delay online instead (``delay`` is then the value
@@ -302,6 +305,7 @@ class EstimatorConfig:
     delay: float = 0.0
     velocity_filter: str = "none"
     velocity_gain: float = 1.0
+    position_gain: float = 0.0
     reset_gap: float = 0.02
     delay_estimate: bool = False
     delay_max: float = 0.05
@@ -322,6 +326,15 @@ class EstimatorConfig:
             raise ConfigError(
                 f"estimator.velocity_gain must lie in (0, 1] (1: no filtering), "
                 f"got {self.velocity_gain}"
+            )
+        if not 0.0 <= self.position_gain <= 1.0:
+            raise ConfigError(
+                f"estimator.position_gain must lie in [0, 1] (0: off), got {self.position_gain}"
+            )
+        if self.position_gain > 0.0 and self.velocity_filter != "observer":
+            raise ConfigError(
+                "estimator.position_gain corrects the observer's prediction: set "
+                f"estimator.velocity_filter to observer (not {self.velocity_filter!r})"
             )
         if not (math.isfinite(self.reset_gap) and self.reset_gap > 0.0):
             raise ConfigError(f"estimator.reset_gap must be positive, got {self.reset_gap}")
@@ -446,6 +459,8 @@ class VIMPPIConfig:
             if getattr(self, section) == SECTIONS[section]():
                 del out[section]
         for section, names in _OMITTED_AT_DEFAULT.items():
+            if section not in out:
+                continue
             default = SECTIONS[section]()
             for name in names:
                 if getattr(getattr(self, section), name) == getattr(default, name):
@@ -476,6 +491,7 @@ _SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = ("stabilizer", "estimator", "mod
 #: each out while it has its default value.
 _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
     "mppi": ("ess_target", "lambda_min", "lambda_max"),
+    "estimator": ("position_gain",),
 }
 
 

@@ -150,7 +150,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         if est != EstimatorConfig():  # the default passes measurements through: build nothing
             estimator = StateEstimator(
                 self.model_params, delay=est.delay, velocity_filter=est.velocity_filter,
-                velocity_gain=est.velocity_gain, reset_gap=est.reset_gap,
+                velocity_gain=est.velocity_gain, position_gain=est.position_gain,
+                reset_gap=est.reset_gap,
                 delay_estimate=est.delay_estimate, delay_max=est.delay_max,
                 delay_step=est.delay_step, delay_memory=est.delay_memory, dtype=self.dtype,
             )  # fmt: skip

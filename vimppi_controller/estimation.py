@@ -19,6 +19,20 @@ so they need nothing the controller does not have:
 
   For white measurement noise both reduce its standard deviation by
   ``sqrt(g / (2 - g))`` (0.23 at ``g = 0.1``).
+
+  The observer can also read the velocity off the positions (``position_gain``
+  ``k``): over one interval ``h`` of roughly constant acceleration, the measured
+  position's departure ``e = q_meas - q_pred`` from the prediction is ``h`` times
+  the error of the previous velocity estimate, up to ``h^2 / 2`` times the model's
+  acceleration error, and ``v_pred`` carries that same error. So
+  ``v_pred + e / h`` is the velocity to within ``h / 2`` times the acceleration
+  error (0.01 rad/s for 10 rad/s^2 at 2 ms), whatever the velocity noise. With
+  ``k = 1`` the prior is corrected by the full ``e / h`` before the measured
+  velocity is blended in at ``g``, so the noise left is about ``g`` times the
+  measurement's (not ``sqrt(g / (2 - g))``), and a small ``g`` costs no lag; ``k < 1``
+  trusts noisy positions less (a position noise of ``s`` becomes about ``k s / h``).
+  The correction is skipped for an interval over which the compensated delay
+  changed (the prediction would span a different time than the measurements do).
 * **Delay compensation** (``delay`` [s]): the (filtered) measurement is predicted
   forward from ``t - d`` to ``t`` with the model and the torques sent in that window,
   each held from its call to the next (the plant's zero-order hold), so that the
@@ -71,6 +85,11 @@ TIME_TOL = 1e-6
 EXCITATION = 0.01
 #: Names of ``estimator.velocity_filter``.
 VELOCITY_FILTERS: tuple[str, ...] = ("none", "lowpass", "observer")
+
+
+def wrap(angle: float) -> float:
+    """``angle`` [rad] wrapped to ``[-pi, pi)``."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def noise_gain(gain: float) -> float:
@@ -264,6 +283,9 @@ class StateEstimator:
             the value used until the first estimate.
         velocity_filter: ``none`` | ``lowpass`` | ``observer``.
         velocity_gain: blend gain ``g`` in ``(0, 1]`` per call (1: the measurement).
+        position_gain: ``k`` in ``[0, 1]``: the observer's prior velocity corrected by
+            ``k`` times the position innovation over the interval (0: none; needs
+            ``velocity_filter='observer'``).
         reset_gap: a call gap longer than this [s] (or time running backwards) starts afresh.
         delay_estimate: estimate the delay online (``DelayEstimator``) among
             ``0, delay_step, ..., delay_max`` [s], forgetting over ``delay_memory`` [s].
@@ -278,6 +300,7 @@ class StateEstimator:
         delay: float = 0.0,
         velocity_filter: str = "none",
         velocity_gain: float = 1.0,
+        position_gain: float = 0.0,
         reset_gap: float = 0.02,
         delay_estimate: bool = False,
         delay_max: float = 0.05,
@@ -294,6 +317,13 @@ class StateEstimator:
             raise ValueError(f"delay must be a non-negative number of seconds, got {delay}")
         if not 0.0 < velocity_gain <= 1.0:
             raise ValueError(f"velocity_gain must lie in (0, 1], got {velocity_gain}")
+        if not 0.0 <= position_gain <= 1.0:
+            raise ValueError(f"position_gain must lie in [0, 1], got {position_gain}")
+        if position_gain > 0.0 and velocity_filter != "observer":
+            raise ValueError(
+                f"position_gain corrects the observer's prediction: it needs velocity_filter "
+                f"'observer', not {velocity_filter!r}"
+            )
         if not reset_gap > 0.0:
             raise ValueError(f"reset_gap must be positive, got {reset_gap}")
         if delay_estimate and not (delay_step > 0.0 and delay_max >= delay and delay_memory > 0):
@@ -306,6 +336,7 @@ class StateEstimator:
         self.delay = float(delay)
         self.velocity_filter = velocity_filter
         self.gain = float(velocity_gain)
+        self.position_gain = float(position_gain)
         self.reset_gap = float(reset_gap)
         self.delay_estimator: DelayEstimator | None = None
         window = self.delay
@@ -333,6 +364,7 @@ class StateEstimator:
             self.delay > 0.0
             or self.delay_estimator is not None
             or (self.velocity_filter != "none" and self.gain < 1.0)
+            or self.position_gain > 0.0
         )
 
     def reset(self) -> None:
@@ -374,6 +406,11 @@ class StateEstimator:
         else:
             if self.velocity_filter == "observer":
                 prior = self.propagate(self._x, self._tau, tau)
+                h = tau - self._tau
+                assert self._t_last is not None
+                if self.position_gain > 0.0 and h > 0.0 and abs(h - (t - self._t_last)) < TIME_TOL:
+                    k = self.position_gain / h
+                    prior = prior[:2] + [prior[2 + i] + k * wrap(x[i] - prior[i]) for i in (0, 1)]
             else:
                 prior = self._x
             g = self.gain
@@ -398,4 +435,5 @@ __all__ = [
     "acceleration_affine",
     "noise_gain",
     "rk4",
+    "wrap",
 ]
