@@ -34,6 +34,7 @@ import yaml
 from vimppi_controller.detectors import DETECTORS
 from vimppi_controller.estimation import VELOCITY_FILTERS
 from vimppi_controller.fastmath import TRIG
+from vimppi_controller.identification import GROUPS as IDENTIFIED_GROUPS
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
 from vimppi_controller.model_draws import check_ranges as check_draw_ranges
@@ -355,6 +356,66 @@ class EstimatorConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class IdentificationConfig:
+    """Online identification of the model (``vimppi_controller/identification.py``).
+
+    Off by default. When on, the controller estimates the double pendulum's base
+    parameters (the ``parameters`` groups: ``inertia``, ``mass``, ``motor``, ``damping``,
+    ``coulomb``) by least squares on the measured motion and the torques it sent, with a
+    Gaussian prior around its configured model, and every ``update_interval`` seconds
+    hands the identified model to the MPPI rollouts, the LQR and the estimator. With the
+    ``coulomb`` group the rollouts evaluate the Coulomb terms (about 1.5x the cost of a
+    frictionless rollout).
+
+    Attributes:
+        enabled: identify online.
+        parameters: the groups identified; the others keep the configured model.
+        window: one regression window [s] (two rows of the momentum equations).
+        residual_std: a row's residual standard deviation [N m s].
+        gate: rows with a residual beyond this many standard deviations are skipped
+            (unknown external torques).
+        min_speed: windows in which no joint is faster than this [rad/s] are not used
+            (at rest velocity noise dominates the regressor).
+        prior_relative: prior std of the inertia and mass groups, relative to the model.
+        prior_motor, prior_damping, prior_coulomb: prior std of the motor inertia
+            [kg m^2], the dampings [N m s] and the Coulomb frictions [N m].
+        update_interval: how often the identified model is handed on [s].
+    """
+
+    enabled: bool = False
+    parameters: tuple[str, ...] = ("inertia", "mass", "motor", "damping", "coulomb")
+    window: float = 0.05
+    residual_std: float = 0.005
+    gate: float = 4.0
+    min_speed: float = 0.5
+    prior_relative: float = 0.25
+    prior_motor: float = 1e-4
+    prior_damping: float = 0.1
+    prior_coulomb: float = 0.2
+    update_interval: float = 0.1
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.parameters) - set(IDENTIFIED_GROUPS))
+        if unknown or not self.parameters:
+            raise ConfigError(
+                "identification.parameters must name at least one of "
+                f"{', '.join(IDENTIFIED_GROUPS)}, "
+                f"got {list(self.parameters)}"
+            )
+        for name in (
+            "window", "residual_std", "gate", "prior_relative", "prior_motor",
+            "prior_damping", "prior_coulomb", "update_interval",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"identification.{name} must be positive, got {value}")
+        if not (math.isfinite(self.min_speed) and self.min_speed >= 0.0):
+            raise ConfigError(
+                f"identification.min_speed must be non-negative, got {self.min_speed}"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
 class ModelDrawsConfig:
     """Robust rollouts: model parameters drawn per MPPI sample (``model_draws.py``).
 
@@ -427,6 +488,7 @@ class VIMPPIConfig:
     stabilizer: StabilizerConfig = dataclasses.field(default_factory=StabilizerConfig)
     estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
     model_draws: ModelDrawsConfig = dataclasses.field(default_factory=ModelDrawsConfig)
+    identification: IdentificationConfig = dataclasses.field(default_factory=IdentificationConfig)
 
     def __post_init__(self) -> None:
         try:
@@ -482,11 +544,14 @@ SECTIONS: dict[str, type] = {
     "stabilizer": StabilizerConfig,
     "estimator": EstimatorConfig,
     "model_draws": ModelDrawsConfig,
+    "identification": IdentificationConfig,
 }
 
 #: Sections added after the paper's configuration was fingerprinted: ``to_dict``
 #: leaves each out while it equals its default.
-_SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = ("stabilizer", "estimator", "model_draws")
+_SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = (
+    "stabilizer", "estimator", "model_draws", "identification",
+)  # fmt: skip
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.
 _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {

@@ -23,6 +23,7 @@ from vimppi_controller import costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.config import ConfigError, EstimatorConfig, VIMPPIConfig, load_config
 from vimppi_controller.estimation import StateEstimator
+from vimppi_controller.identification import ModelIdentifier
 from vimppi_controller.mppi import (
     MPPIParams,
     MPPIState,
@@ -72,8 +73,13 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         # Coulomb terms are traced only when the model has them (competition model: cf = 0)
         # or when they are drawn per sample
         drawn_friction = any(k in draws.absolute for k in model_draws.COULOMB_KEYS)
+        ident = cfg.identification
+        identified_friction = ident.enabled and "coulomb" in ident.parameters
         options["coulomb"] = bool(
-            self.model_params.cf1 != 0.0 or self.model_params.cf2 != 0.0 or drawn_friction
+            self.model_params.cf1 != 0.0
+            or self.model_params.cf2 != 0.0
+            or drawn_friction
+            or identified_friction
         )
         self.planner = Planner(
             samples=m.samples,
@@ -156,6 +162,19 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 delay_step=est.delay_step, delay_memory=est.delay_memory, dtype=self.dtype,
             )  # fmt: skip
             self.estimator = estimator if estimator.active else None
+        #: online model identification (None: off); it reads the estimator's measurements
+        self.identifier: ModelIdentifier | None = None
+        if ident.enabled:
+            self.identifier = ModelIdentifier(
+                self.model_params, parameters=ident.parameters, window=ident.window,
+                residual_std=ident.residual_std, gate=ident.gate, min_speed=ident.min_speed,
+                prior_relative=ident.prior_relative, prior_motor=ident.prior_motor,
+                prior_damping=ident.prior_damping, prior_coulomb=ident.prior_coulomb,
+            )  # fmt: skip
+            if self.estimator is None:  # a pass-through estimator keeps the torque history
+                self.estimator = StateEstimator(self.model_params, reset_gap=est.reset_gap)
+        self._ident_prev: tuple[float, float] | None = None  # (t, tau) of the last update
+        self._ident_pushed = (-math.inf, 0)  # (time, rows) of the last model handed on
         self._detect = jax.jit(self.planner.detect)
         self._reset_switch_counters()
 
@@ -188,7 +207,48 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         self._t_internal = 0.0
         if self.estimator is not None:
             self.estimator.reset()
+        if self.identifier is not None:
+            self.identifier.reset()
+            self._ident_prev = None
+            self._ident_pushed = (-math.inf, 0)
+            self._use_model(self.model_params)
         self._reset_switch_counters()
+
+    def _use_model(self, params: model.ModelParams) -> None:
+        """Plan, stabilise and estimate with ``params`` (same robot, limits and dtype)."""
+        values = params.as_floats()
+        new = self.model_params._replace(**{k: getattr(values, k) for k in values._fields[:15]})
+        self.params = self.params._replace(model=cast_tree(new, self.dtype))
+        if self.stabilizer is not None:
+            # the LQR keeps the configured Coulomb friction: its linearisation's slope at
+            # rest (100 cf, the smoothed friction's) would turn a small identification
+            # error into a large fictitious damping (a pendubot run with cf1 identified at
+            # -0.014 N m balanced with the gains of -1.4 N m s of damping, and fell)
+            base = self.model_params
+            self.stabilizer.set_model(new._replace(cf1=base.cf1, cf2=base.cf2))
+        if self.estimator is not None:
+            self.estimator.set_model(new)
+
+    def _identify(self, t: float) -> None:
+        """Feed the estimator's last measurement to the identifier; hand its model on."""
+        assert self.identifier is not None and self.estimator is not None
+        meas = self.estimator.measurement
+        if meas is None:
+            return
+        tau, x = meas
+        prev = self._ident_prev
+        self._ident_prev = (t, tau)
+        if prev is None or not 0.0 <= t - prev[0] <= self.estimator.reset_gap:
+            self.identifier.restart()
+        elif abs((tau - prev[1]) - (t - prev[0])) > 1e-6:  # the compensated delay changed
+            self.identifier.restart()
+        pieces = [] if prev is None else self.estimator.history.pieces(prev[1], tau)
+        self.identifier.update(tau, x, pieces)
+        t_pushed, rows = self._ident_pushed
+        interval = self.config.identification.update_interval
+        if self.identifier.rows > rows and t - t_pushed >= interval - 1e-9:
+            self._use_model(self.identifier.model())
+            self._ident_pushed = (t, self.identifier.rows)
 
     def _reset_switch_counters(self) -> None:
         if self.stabilizer is not None:
@@ -236,6 +296,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         t = float(t)
         if self.estimator is not None:
             xs = self.estimator.estimate(xs, t)
+        if self.identifier is not None:
+            self._identify(t)
         if self.stabilizer is not None:
             u_out = self._switched_output(xs, t)
         else:
@@ -330,6 +392,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             out["estimated_delay_s" if self.estimator.delay_estimator else "delay_s"] = (
                 self.estimator.delay
             )
+        if self.identifier is not None:
+            out["identification"] = self.identifier.describe()
         if self.stabilizer is not None:
             out.update(
                 mppi_calls=int(self.state.n_calls),

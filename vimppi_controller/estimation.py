@@ -383,6 +383,21 @@ class StateEstimator:
         self._tau: float | None = None  # measurement time of the last filtered state
         self._x: list[float] | None = None  # the last filtered measurement
 
+    def set_model(self, params: ModelParams) -> None:
+        """Predict with ``params`` from now on (the observer and the delay estimate; the
+        delay prediction's compiled model stays the one it was built with)."""
+        self.params = params.as_floats()
+        if self.delay_estimator is not None:
+            self.delay_estimator.params = self.params
+
+    @property
+    def measurement(self) -> tuple[float, list[float]] | None:
+        """``(tau, x)``: the last filtered measurement and its time (before the delay
+        prediction); ``None`` before the first call after a (re)start."""
+        if self._tau is None or self._x is None:
+            return None
+        return self._tau, self._x
+
     def propagate(self, x: Sequence[float], t0: float, t1: float) -> list[float]:
         """The model's state at ``t1`` from ``x`` at ``t0`` under the torques sent."""
         z = [float(v) for v in x]

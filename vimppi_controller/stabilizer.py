@@ -203,6 +203,11 @@ class LQRStabilizer:
         self.switch = Hysteresis(enter, leave)
         self.set_goal(goal)
 
+    def set_model(self, params: ModelParams) -> None:
+        """Re-linearise ``params`` (the same robot and torque limits) at the goal."""
+        self.params = params
+        self.set_goal(self.goal)
+
     def set_goal(self, goal: Sequence[float]) -> None:
         """Re-linearise and recompute the gain at a new equilibrium ``goal``."""
         goal = np.asarray(goal, dtype=float)
