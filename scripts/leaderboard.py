@@ -42,6 +42,7 @@ matplotlib.use("Agg")
 
 from vimppi_controller import registry
 from vimppi_controller.harness.stage import HARDWARE_DEFAULTS, hardware_model_protocol
+from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
@@ -90,6 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"worker processes (default {lb.default_workers()}, the usable cores); 1 runs in "
         "this process",
     )
+    lx.add_executor_arguments(parser)
     parser.add_argument(
         "--threaded-workers",
         action="store_true",
@@ -216,6 +218,7 @@ def _resolve(args: argparse.Namespace) -> dict:
     workers = args.workers if args.workers is not None else lb.default_workers()
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
+    lx.check_executor(args.executor, args.ray_address)
     stress = {
         "velocity_noise": args.velocity_noise,
         "delay": args.delay,
@@ -340,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
         f"controller(s) x {len(opts['seeds'])} seed(s), {opts['t_final']:g} s each): "
         f"{len(plan.done)} stored, {len(plan.todo)} to run"
         + (f" ({len(plan.stale) + len(plan.foreign)} replacing stale ones)" if plan.blocked else "")
-        + f"; {opts['workers']} worker(s); out {out}"
+        + f"; {opts['workers']} worker(s), executor {args.executor}; out {out}"
     )
     if args.dry_run:
         for run in plan.todo:
@@ -353,10 +356,19 @@ def main(argv: list[str] | None = None) -> int:
         r for r in plan.todo if lb.run_dir(out, r.robot, r.controller.name, r.seed) in plan.foreign
     ]
     try:
-        report = lb.run_all(
-            plan.todo, out, workers=workers, worker_env=env, replace=replace,
-            progress=not args.no_progress,
-        )  # fmt: skip
+        if args.executor == "ray":
+            env = dict(options.SINGLE_THREAD_ENV) if not args.threaded_workers else {}
+            with lx.make_executor("ray", opts["workers"], env, args.ray_address) as ex:
+                workers = ex.slots
+                report = lx.run_leaderboard(
+                    ex, plan.todo, str(out), replace=replace, progress=not args.no_progress,
+                    context={"executor": "ray", "workers": ex.slots, "worker_env": env},
+                )  # fmt: skip
+        else:
+            report = lb.run_all(
+                plan.todo, out, workers=workers, worker_env=env, replace=replace,
+                progress=not args.no_progress,
+            )  # fmt: skip
     except KeyboardInterrupt:
         print("\ninterrupted: finished runs are stored; run the same command again to resume")
         return 130

@@ -34,6 +34,7 @@ matplotlib.use("Agg")
 from tqdm.auto import tqdm
 
 from vimppi_controller.errors import exit_on_input_error
+from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import performance as lp
 
@@ -86,11 +87,20 @@ def main(argv: list[str] | None = None) -> int:
             todo += p.todo
         if args.dry_run:
             return 0
-        bar = tqdm(todo, desc="simulation_v2 runs", unit="run", disable=args.no_progress)
-        for robot, ctrl, fp, parts in bar:
-            bar.set_description(f"{robot}/{ctrl.label}")
-            rec = lp.execute(opts.out, robot, ctrl, fp, parts)
-            bar.set_postfix_str(f"RealAI {rec['realai_score']:.3f}")
+        if opts.executor == "ray":  # local: one run after another in this process, as before
+            with lx.make_executor("ray", opts.workers, opts.worker_env, opts.ray_address) as ex:
+                done = lx.run_performance(ex, str(opts.out), todo, progress=not args.no_progress)
+            for (_, robot, ctrl, _, _), _, err in done:
+                if err is not None:
+                    print(f"{robot}: run {ctrl.label} failed: {err!r}", file=sys.stderr)
+            if any(err is not None for _, _, err in done):
+                return 1
+        else:
+            bar = tqdm(todo, desc="simulation_v2 runs", unit="run", disable=args.no_progress)
+            for robot, ctrl, fp, parts in bar:
+                bar.set_description(f"{robot}/{ctrl.label}")
+                rec = lp.execute(opts.out, robot, ctrl, fp, parts)
+                bar.set_postfix_str(f"RealAI {rec['realai_score']:.3f}")
     for robot in opts.robots:
         files = lp.write_summary(
             opts.out / robot, robot, None, plots=not args.no_plots, notes=notes

@@ -35,6 +35,7 @@ matplotlib.use("Agg")
 
 from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.harness import robustness as rb
+from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import robustness as lr
 
@@ -114,10 +115,15 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             for ctrl in opts.controllers[robot]:
                 lr.write_controller_file(opts.out, robot, ctrl)
-            report = lr.run_suite(
-                opts.out, plan, workers=opts.workers, worker_env=opts.worker_env,
-                progress=not args.no_progress,
-            )  # fmt: skip
+            if opts.executor == "ray":
+                with lx.make_executor("ray", opts.workers, opts.worker_env, opts.ray_address) as ex:
+                    report = lx.run_robustness(ex, str(opts.out), plan,
+                                               progress=not args.no_progress)  # fmt: skip
+            else:
+                report = lr.run_suite(
+                    opts.out, plan, workers=opts.workers, worker_env=opts.worker_env,
+                    progress=not args.no_progress,
+                )  # fmt: skip
             print(f"{robot}: {report.done} runs in {report.wall_s / 60:.1f} min")
             for name, err in report.failures:
                 print(f"{robot}: run {name} failed: {err}", file=sys.stderr)

@@ -5,6 +5,7 @@ The same conventions as ``scripts/leaderboard.py``: ``--robot``, ``--controllers
 [CONTROLLER:]FILE`` for the MPPI family, ``--policy`` (``{robot}`` placeholder or
 ``pendubot=PATH,acrobot=PATH``) for the AR-EAPO controllers, ``--label
 CONTROLLER=NAME`` for the row name, ``--workers``, ``--force``,
+``--executor local|ray``/``--ray-address``,
 ``--accept-code-change``, ``--summary-only``, ``--dry-run``, ``--no-plots``,
 ``--no-progress``, ``--quick``.
 """
@@ -83,6 +84,9 @@ def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick
         action="store_true",
         help="let each worker use several compute threads (default with several workers: one)",
     )
+    from vimppi_controller.leaderboard.executor import add_executor_arguments
+
+    add_executor_arguments(parser)
     parser.add_argument("--quick", action="store_true", help=quick)
     parser.add_argument(
         "--summary-only", action="store_true", help="only regenerate summaries and figures"
@@ -107,12 +111,15 @@ class SuiteOptions:
     workers: int
     out: Path
     worker_env: dict[str, str]
+    executor: str = "local"
+    ray_address: str | None = None
 
 
 def resolve(
     args: argparse.Namespace, default_controllers: list[str], default_out: str
 ) -> SuiteOptions:
     """Check the shared options; raise ``ValueError`` saying what to fix."""
+    from vimppi_controller.leaderboard.executor import check_executor
     from vimppi_controller.leaderboard.robustness import (
         SuiteController,
         default_label,
@@ -163,11 +170,18 @@ def resolve(
     workers = args.workers if args.workers is not None else lb.default_workers()
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
-    env = {} if (workers == 1 or args.threaded_workers) else dict(SINGLE_THREAD_ENV)
+    executor = getattr(args, "executor", "local")
+    check_executor(executor, getattr(args, "ray_address", None))
+    if executor == "ray":  # every task is a process of its own
+        env = {} if args.threaded_workers else dict(SINGLE_THREAD_ENV)
+    else:
+        env = {} if (workers == 1 or args.threaded_workers) else dict(SINGLE_THREAD_ENV)
     return SuiteOptions(
         robots=robots,
         controllers=controllers,
         workers=workers,
         out=Path(args.out if args.out is not None else default_out),
         worker_env=env,
+        executor=executor,
+        ray_address=getattr(args, "ray_address", None),
     )
