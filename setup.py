@@ -28,7 +28,7 @@ setup(
     ],
     package_dir={"vimppi_controller.cli": "scripts", "vimppi_controller.configs": "configs"},
     package_data={
-        "vimppi_controller.configs": ["*.yaml"],
+        "vimppi_controller.configs": ["*.yaml", "tune/*.yaml"],
         "ar_eapo_policy": ["models/*/*.zip", "models/*/*.pkl", "models/*/*.yaml"],
     },
     # `vimppi-X ARGS` is `python scripts/X.py ARGS` (the scripts' main(argv)).
@@ -43,6 +43,7 @@ setup(
             "vimppi-benchmark-integrators = vimppi_controller.cli.benchmark_integrators:main",
             "vimppi-benchmark-harness = vimppi_controller.cli.benchmark_harness:main",
             "vimppi-benchmark-ar-eapo-policy = vimppi_controller.cli.benchmark_ar_eapo_policy:main",
+            "vimppi-tune = vimppi_controller.cli.tune:main",
         ],
     },
     install_requires=[
@@ -57,7 +58,12 @@ setup(
         "tqdm>=4.60",
     ],
     extras_require={
-        "dev": ["pytest>=7.4", "ruff>=0.5"],
+        # the tuner (scripts/tune.py): Optuna and its SQLite/SQLAlchemy storage
+        "tune": ["optuna>=3.6"],
+        # --executor ray: runs as Ray tasks on this machine or a cluster
+        "cluster": ["ray>=2.9"],
+        # the tests exercise both (about 20 s of extra install from wheels)
+        "dev": ["pytest>=7.4", "ruff>=0.5", "optuna>=3.6", "ray>=2.9"],
         "gpu": ["jax[cuda12]>=0.4.30"],
     },
     classifiers=[

@@ -1,0 +1,299 @@
+"""The tuner (``vimppi_controller.tuning``, ``scripts/tune.py``) and the run executors.
+
+Spaces and statistics are checked without runs; the study tests use tiny runs (16
+samples, a 5-step horizon, 1-2 s episodes) and still exercise the real run stores.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests.conftest import ROOT, load_script
+from vimppi_controller.config import ConfigError, load_config
+from vimppi_controller.leaderboard import executor as lx
+from vimppi_controller.tuning import objectives as tobj
+from vimppi_controller.tuning import space as tspace
+
+optuna = pytest.importorskip("optuna")
+
+TINY_FIXED = ["samples=16", "horizon=5", "rollout_unroll=1"]
+
+
+def _space(**params: dict) -> dict:
+    return {"robot": "acrobot", "fixed": list(TINY_FIXED), "params": params}
+
+
+# ---------------------------------------------------------------------------
+# Spaces
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"mppi.lamda": {"low": 1.0, "high": 2.0}}, "unknown key 'lamda' in section 'mppi'"),
+        ({"lamda": {"low": 1.0, "high": 2.0}}, "unknown config key 'lamda'"),
+        ({"mppi.sigma": {"low": 0.5, "high": 0.1}}, "low 0.5 must be below high 0.1"),
+        ({"mppi.lambda": {"low": 0.0, "high": 10.0, "log": True}}, "a log range needs low > 0"),
+        ({"mppi.mppi_dt": {"low": 0.0, "high": 0.02}}, "value 0.0 is refused"),
+        ({"mppi.horizon": {"low": 4.5, "high": 10}}, "integer key"),
+        ({"mppi.Q[4]": {"low": 1.0, "high": 2.0}}, "has 4 elements"),
+        ({"mppi.lambda[0]": {"low": 1.0, "high": 2.0}}, "is not a vector"),
+        ({"detector.name": {"choices": []}}, "non-empty list"),
+        ({"detector.name": {"choices": ["call_gap", "nope"]}}, "unknown detector 'nope'"),
+        ({"mppi.sigma": {"low": 0.1}}, "needs both low and high"),
+        ({"mppi.sigma": {"low": 0.1, "high": 0.2, "choices": [0.1]}}, "either low and high"),
+        ({"mppi.sigma": {"low": 0.1, "high": 0.2, "when": {"later": "x"}}}, "listed before it"),
+        ({"mppi.sigma": {"low": 0.1, "high": 0.2, "lg": True}}, "unknown field(s) ['lg']"),
+        ({"horizon": {"low": 4, "high": 8}}, "mppi.horizon is also fixed ('horizon=5')"),
+    ],
+)
+def test_bad_space_is_a_config_error_naming_the_parameter(params: dict, message: str) -> None:
+    with pytest.raises(ConfigError) as err:
+        tspace.load_space(_space(**params))
+    assert message in str(err.value)
+    assert "params." in str(err.value)
+
+
+def test_space_robot_must_agree(tmp_path: Path) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(_space(**{"mppi.sigma": {"low": 0.1, "high": 0.2}})))
+    with pytest.raises(ConfigError, match="a space for the acrobot, not the pendubot"):
+        tspace.load_space(path, robot="pendubot")
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        tspace.load_space(tmp_path / "missing.yaml")
+
+
+def test_shipped_spaces_load_for_both_robots() -> None:
+    for robot in ("acrobot", "pendubot"):
+        space = tspace.load_space(ROOT / "configs" / "tune" / f"vimppi_{robot}.yaml", robot=robot)
+        keys = {p.key for p in space.params}
+        wanted = {
+            "mppi.lambda",
+            "mppi.ess_target",
+            "mppi.sigma",
+            "mppi.Q",
+            "mppi.R",
+            "mppi.P",
+            "mppi.terminal_coeff",
+            "mppi.horizon",
+            "mppi.mppi_dt",
+            "detector.threshold",
+            "mppi.smoothing_window",
+            "stabilizer.name",
+            "estimator.velocity_filter",
+        }
+        assert wanted <= keys
+        assert space.fixed == ("samples=1024",)
+
+
+def test_conditions_element_folding_and_best_config_round_trip(tmp_path: Path) -> None:
+    space = tspace.load_space(
+        _space(
+            temperature={"choices": ["fixed", "adaptive"], "virtual": True},
+            **{
+                "mppi.lambda": {
+                    "low": 5.0,
+                    "high": 500.0,
+                    "log": True,
+                    "when": {"temperature": "fixed"},
+                },
+                "mppi.ess_target": {"low": 4.0, "high": 12.0, "when": {"temperature": "adaptive"}},
+                "mppi.Q[0]": {"low": 1.0, "high": 50.0},
+                "mppi.Q[2]": {"low": 0.01, "high": 1.0},
+                "mppi.smoothing_window": {"low": 1, "high": 5, "step": 2},
+            },
+        )
+    )
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3))
+    seen = set()
+    for _ in range(12):
+        values = space.sample(study.ask())
+        # exactly one temperature key is sampled, by the switch
+        assert ("mppi.lambda" in values) == (values["temperature"] == "fixed")
+        assert ("mppi.ess_target" in values) == (values["temperature"] == "adaptive")
+        assert values["mppi.smoothing_window"] in (1, 3, 5)
+        seen.add(values["temperature"])
+    assert seen == {"fixed", "adaptive"}
+    values = {"temperature": "fixed", "mppi.lambda": 123.5, "mppi.Q[0]": 7.0, "mppi.Q[2]": 0.5,
+              "mppi.smoothing_window": 3}  # fmt: skip
+    overrides = space.overrides(values)
+    # both elements land in one override of the whole vector, the others from the base
+    assert "mppi.Q=[7.0, 1.0, 0.5, 0.1]" in overrides
+    assert not any(o.startswith("temperature") for o in overrides)
+    text = tspace.config_yaml(space, overrides, ["header"])
+    data = yaml.safe_load(text)
+    assert data == {
+        "extends": "acrobot.yaml",
+        "mppi": {"lambda": 123.5, "Q": [7.0, 1.0, 0.5, 0.1], "smoothing_window": 3},
+    }
+    path = tmp_path / "best.yaml"
+    path.write_text(text)
+    tuned = load_config(path, overrides=TINY_FIXED)
+    direct = load_config("acrobot", overrides=[*TINY_FIXED, *overrides])
+    assert tuned == direct
+    assert tuned != load_config("acrobot", overrides=TINY_FIXED)
+
+
+def test_paired_statistics_and_the_shipping_rule() -> None:
+    from vimppi_controller.tuning.study import shipped
+
+    r = tobj.paired([10.0, 20.0, 30.0, 40.0], [12.0, 21.0, 33.0, 42.0])
+    assert r["diffs"] == [2.0, 1.0, 3.0, 2.0]
+    assert r["mean_diff"] == pytest.approx(2.0)
+    assert r["se"] == pytest.approx((2.0 / 3.0) ** 0.5 / 2.0)  # std (ddof 1) / sqrt(4)
+    assert shipped(r)
+    noisy = tobj.paired([10.0, 20.0, 30.0], [15.0, 16.0, 31.0])  # +1.33 +- 2.6
+    assert not shipped(noisy)
+    assert not shipped(tobj.paired([1.0, 2.0], [0.5, 1.5]))
+    with pytest.raises(ValueError):
+        tobj.paired([1.0], [1.0, 2.0])
+
+
+def test_objectives_and_executors_are_checked() -> None:
+    assert tobj.parse_objectives("simulation_v3,robustness_v2") == ["simulation_v3",
+                                                                    "robustness_v2"]  # fmt: skip
+    with pytest.raises(ValueError, match="unknown objective 'uptime'"):
+        tobj.parse_objectives("uptime")
+    with pytest.raises(ValueError, match="unknown executor"):
+        lx.check_executor("dask")
+    with pytest.raises(ValueError, match="--ray-address applies to --executor ray only"):
+        lx.check_executor("local", "auto")
+
+
+def test_ray_missing_is_a_one_line_error(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    with pytest.raises(ValueError, match=r'pip install -e "\.\[cluster\]"'):
+        lx.check_executor("ray")
+    lbs = load_script("scripts/leaderboard.py", "leaderboard_script")
+    with pytest.raises(SystemExit) as exit_:
+        lbs.main(["--robot", "acrobot", "--controllers", "vimppi", "--executor", "ray",
+                  "--dry-run", "--out", "unused"])  # fmt: skip
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "needs Ray, which is not installed" in err
+
+
+def test_tune_rejects_leaderboard_seeds(tmp_path: Path, capsys) -> None:
+    tune = load_script("scripts/tune.py", "tune_script")
+    space = tmp_path / "s.yaml"
+    space.write_text(yaml.safe_dump(_space(**{"mppi.sigma": {"low": 0.1, "high": 0.2}})))
+    with pytest.raises(SystemExit):
+        tune.main(["--robot", "acrobot", "--space", str(space), "--seeds", "3-5",
+                   "--out", str(tmp_path / "o")])  # fmt: skip
+    assert "overlap the leaderboards' seeds 0-19" in capsys.readouterr().err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(_space(**{"mppi.sigmaa": {"low": 0.1, "high": 0.2}})))
+    with pytest.raises(SystemExit) as exit_:
+        tune.main(["--robot", "acrobot", "--space", str(bad), "--out", str(tmp_path / "o")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "unknown key 'sigmaa'" in err
+    assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------------------
+# Studies with tiny runs
+# ---------------------------------------------------------------------------
+
+
+def _tune_cmd(space: Path, out: Path, *extra: str) -> list[str]:
+    return [sys.executable, str(ROOT / "scripts" / "tune.py"), "--robot", "pendubot",
+            "--space", str(space), "--out", str(out), "--t-final", "2", "--seeds", "100",
+            "--workers", "1", "--no-progress", "--no-plots", "--startup-trials", "2",
+            *extra]  # fmt: skip
+
+
+def _uptime(store: Path, overrides: list[str], seed: int) -> float:
+    ev = tobj.Evaluator("pendubot", "vimppi", None, tuple(TINY_FIXED), store)
+    folder = ev.store_for(overrides) / "pendubot" / "data" / "vimppi" / f"seed_{seed}"
+    return json.loads((folder / "scores.json").read_text())["uptime_s"]
+
+
+def test_two_processes_share_one_sqlite_study_and_a_rerun_reuses_every_run(
+    tmp_path: Path,
+) -> None:
+    space = tmp_path / "space.yaml"
+    space.write_text(yaml.safe_dump({
+        "robot": "pendubot", "fixed": TINY_FIXED,
+        "params": {"mppi.sigma": {"choices": [0.15, 0.3]}, "mppi.Q[0]": {"choices": [5.0, 10.0]}},
+    }))  # fmt: skip
+    out = tmp_path / "study"
+    env = {**os.environ, "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"}
+    cmd = _tune_cmd(space, out, "--trials", "4", "--no-heldout")
+    procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True) for _ in range(2)]  # fmt: skip
+    logs = [p.communicate(timeout=600)[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs), logs
+    study = optuna.load_study(study_name="tune-pendubot-space",
+                              storage=f"sqlite:///{out / 'study.db'}")  # fmt: skip
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len(done) >= 4
+    # both processes worked on the study
+    assert all("0 of 4 trials" in log or "of 4 trials finished" in log for log in logs)
+    for t in done:  # each value is the stored run's uptime (one tuning seed)
+        assert t.value == pytest.approx(_uptime(out / "runs", t.user_attrs["overrides"], 100))
+    # the same command again: nothing to run, held-out runs of base and best on seeds 0,1
+    again = subprocess.run(
+        _tune_cmd(space, out, "--trials", "4", "--heldout-seeds", "0,1"),
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert "4 trials already finished" in again.stdout
+    held = json.loads((out / "heldout.json").read_text())["simulation_v3"]
+    best = study.best_trial.user_attrs["overrides"]
+    for i, seed in enumerate((0, 1)):
+        assert held["base"][i] == pytest.approx(_uptime(out / "runs", [], seed))
+        assert held["tuned"][i] == pytest.approx(_uptime(out / "runs", best, seed))
+        assert held["diffs"][i] == pytest.approx(held["tuned"][i] - held["base"][i])
+    summary = (out / "summary.md").read_text()
+    assert "paired difference" in summary
+    name = "tuned.yaml" if (out / "tuned.yaml").exists() else "candidate.yaml"
+    cfg = load_config(out / name, overrides=TINY_FIXED)
+    assert cfg == load_config("pendubot", overrides=[*TINY_FIXED, *best])
+    # a third run of the same command runs nothing: every run is in the store
+    third = subprocess.run(
+        _tune_cmd(space, out, "--trials", "4", "--heldout-seeds", "0,1"),
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert third.returncode == 0
+    assert "this command: 0 runs executed" in (out / "summary.md").read_text()
+    # another study's folder is refused without --force
+    other = subprocess.run(
+        _tune_cmd(space, out, "--trials", "1", "--study", "other"),
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert other.returncode == 2 and "holds the study 'tune-pendubot-space'" in other.stderr
+
+
+TIMING_KEYS = {"wall_s", "us_per_step", "controller_latency_median_ms",
+               "controller_latency_p99_ms", "controller_latency_max_ms"}  # fmt: skip
+
+
+def test_local_and_ray_executors_give_identical_scores(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    common = [sys.executable, str(ROOT / "scripts" / "leaderboard.py"), "--robot", "pendubot",
+              "--controllers", "vimppi", "--seeds", "0,1", "--t-final", "1.5", "--no-plots",
+              "--no-progress", "--workers", "2"]  # fmt: skip
+    common += [a for o in TINY_FIXED for a in ("--set", o)]
+    for name in ("local", "ray"):
+        res = subprocess.run([*common, "--executor", name, "--out", str(tmp_path / name)],
+                             capture_output=True, text=True, timeout=600)  # fmt: skip
+        assert res.returncode == 0, res.stdout + res.stderr
+    for seed in (0, 1):
+        runs = {n: tmp_path / n / "pendubot" / "data" / "vimppi" / f"seed_{seed}"
+                for n in ("local", "ray")}  # fmt: skip
+        a, b = (json.loads((p / "scores.json").read_text()) for p in runs.values())
+        assert {k: v for k, v in a.items() if k not in TIMING_KEYS} == {
+            k: v for k, v in b.items() if k not in TIMING_KEYS
+        }
+        assert a["uptime_s"] > 0  # the runs did something
+        assert json.loads((runs["ray"] / "run.json").read_text())["executor"] == "ray"
+        assert a["fingerprint"] == b["fingerprint"]
