@@ -294,6 +294,6 @@ def test_local_and_ray_executors_give_identical_scores(tmp_path: Path) -> None:
         assert {k: v for k, v in a.items() if k not in TIMING_KEYS} == {
             k: v for k, v in b.items() if k not in TIMING_KEYS
         }
-        assert a["uptime_s"] > 0  # the runs did something
+        assert a["integrated_torque_nms"] > 0  # the runs did something
         assert json.loads((runs["ray"] / "run.json").read_text())["executor"] == "ray"
         assert a["fingerprint"] == b["fingerprint"]

@@ -140,16 +140,23 @@ def open_study(
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     directions = ["maximize"] * len(settings.objectives)
-    study = optuna.create_study(
-        study_name=name,
-        storage=make_storage(storage),
-        directions=directions,
-        sampler=optuna.samplers.TPESampler(
-            seed=sampler_seed, multivariate=True, n_startup_trials=startup_trials
-        ),
-        pruner=make_pruner(pruner, len(settings.seeds)),
-        load_if_exists=True,
-    )
+    for attempt in range(6):  # processes starting together race to create the tables
+        try:
+            study = optuna.create_study(
+                study_name=name,
+                storage=make_storage(storage),
+                directions=directions,
+                sampler=optuna.samplers.TPESampler(
+                    seed=sampler_seed, multivariate=True, n_startup_trials=startup_trials
+                ),
+                pruner=make_pruner(pruner, len(settings.seeds)),
+                load_if_exists=True,
+            )
+            break
+        except Exception as err:
+            if attempt == 5 or ("already exists" not in str(err) and "locked" not in str(err)):
+                raise ValueError(f"cannot open study {name!r} in {storage}: {err}") from None
+            time.sleep(0.5 + attempt)
     stored = study.user_attrs.get("settings")
     mine = settings.to_dict()
     if stored is None:
