@@ -281,6 +281,8 @@ def main(argv: list[str] | None = None) -> int:
                         f"{best[0].number} ({' '.join(overrides) or 'no change'})"
                     )
                     held = tst.heldout(evaluator, objectives, overrides, heldout, ex)
+                elif best:  # a check made earlier for the same best trial still holds
+                    held = tst.stored_heldout(out, best[0], heldout)
             finally:
                 if ex is not None:
                     ex.close()

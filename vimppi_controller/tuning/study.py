@@ -294,6 +294,20 @@ def heldout(
     return out
 
 
+def stored_heldout(out: Path, trial: Any, seeds: Sequence[int]) -> dict[str, Any] | None:
+    """``OUT/heldout.json`` when it was made for ``trial``'s overrides on ``seeds``."""
+    path = Path(out) / "heldout.json"
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    want = list(trial.user_attrs.get("overrides", []))
+    results = {k: v for k, v in data.items() if isinstance(v, dict)}
+    if data.get("overrides") != want or any(r["seeds"] != list(seeds) for r in results.values()):
+        return None
+    return results
+
+
 def shipped(result: Mapping[str, Any], z: float = 2.0) -> bool:
     """Whether the tuned config beats its base: mean difference above ``z`` standard errors."""
     d, se = result["mean_diff"], result["se"]
@@ -500,7 +514,8 @@ def write_report(
                     md.append(f"| {s} | {r['base'][i]:.3f} | {tuned:.3f} | {b[i]:+.3f} |")
                 md.append("")
             files["heldout"] = out / "heldout.json"
-            files["heldout"].write_text(json.dumps(held, indent=1) + "\n")
+            record = {"trial": top.number, "overrides": overrides, **held}
+            files["heldout"].write_text(json.dumps(record, indent=1) + "\n")
         header = [
             f"Tuned by scripts/tune.py, study {study.study_name!r}, trial {top.number}: "
             + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, top.values, strict=True))
