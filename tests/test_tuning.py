@@ -297,3 +297,33 @@ def test_local_and_ray_executors_give_identical_scores(tmp_path: Path) -> None:
         assert a["integrated_torque_nms"] > 0  # the runs did something
         assert json.loads((runs["ray"] / "run.json").read_text())["executor"] == "ray"
         assert a["fingerprint"] == b["fingerprint"]
+
+
+def test_multi_objective_report_lists_the_pareto_front(tmp_path: Path) -> None:
+    from optuna.distributions import CategoricalDistribution
+    from optuna.trial import create_trial
+
+    from vimppi_controller.tuning import study as tst
+
+    space = tspace.load_space(_space(**{"mppi.sigma": {"choices": [0.1, 0.2, 0.3, 0.4]}}))
+    study = optuna.create_study(directions=["maximize", "maximize"])
+    dist = {"mppi.sigma": CategoricalDistribution([0.1, 0.2, 0.3, 0.4])}
+    # (uptime, robustness): trial 2 is dominated by trial 1; 0, 1 and 3 form the front
+    for sigma, values in ((0.1, [50.0, 0.2]), (0.2, [40.0, 0.5]), (0.3, [30.0, 0.4]),
+                          (0.4, [20.0, 0.9])):  # fmt: skip
+        attrs = {"overrides": space.overrides({"mppi.sigma": sigma})}
+        study.add_trial(create_trial(params={"mppi.sigma": sigma}, distributions=dist,
+                                     values=values, user_attrs=attrs))  # fmt: skip
+    assert [t.number for t in tst.best_trials(study)] == [0, 1, 3]
+    settings = tst.StudySettings("acrobot", "vimppi", ("simulation_v3", "robustness_v2"), (100,),
+                                 1.0, tst.space_sha256(space), space.fixed, "quick")  # fmt: skip
+    files = tst.write_report(tmp_path, study, space, settings, command="test", held=None,
+                             heldout_seeds=[0, 1], z=2.0, plots=False)  # fmt: skip
+    md = files["md"].read_text()
+    front = md.split("## Pareto front")[1].split("##")[0]
+    assert "| 0 | 50.000 | 0.200 |" in front and "| 3 | 20.000 | 0.900 |" in front
+    assert "| 2 |" not in front
+    # the best config is the front's best first objective, not shipped before the check
+    assert files["config"].name == "candidate.yaml"
+    text = files["config"].read_text()
+    assert "NOT SHIPPED" in text and yaml.safe_load(text)["mppi"]["sigma"] == [0.1, 0.1]
