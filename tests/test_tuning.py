@@ -327,3 +327,46 @@ def test_multi_objective_report_lists_the_pareto_front(tmp_path: Path) -> None:
     assert files["config"].name == "candidate.yaml"
     text = files["config"].read_text()
     assert "NOT SHIPPED" in text and yaml.safe_load(text)["mppi"]["sigma"] == [0.1, 0.1]
+
+
+class _ScoresBySigma:
+    """An evaluator stand-in: the score of a configuration is a function of its sigma."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, int]] = []
+
+    def scores(self, objective: str, configs: list, executor: object) -> list[float]:
+        out = []
+        for overrides, seed in configs:
+            sigma = float(next(o for o in overrides if o.startswith("mppi.sigma")).split("=")[1])
+            self.calls.append((f"{sigma:g}", seed))
+            out.append(10.0 * sigma + 0.01 * seed)
+        return out
+
+
+def test_trials_are_pruned_seed_by_seed_and_the_study_stops_at_its_total(tmp_path: Path) -> None:
+    from vimppi_controller.tuning import study as tst
+
+    space = tspace.load_space(_space(**{"mppi.sigma": {"choices": [0.1, 0.2, 0.3, 0.4]}}))
+    settings = tst.StudySettings("acrobot", "vimppi", ("simulation_v3",), (100, 101, 102), 1.0,
+                                 tst.space_sha256(space), space.fixed, "quick")  # fmt: skip
+    storage = tst.default_storage(tmp_path)
+    study = tst.open_study("s", storage, settings, sampler_seed=0, pruner="median")
+    # the first trials high, then a low one: the median pruner stops it after its first seed
+    for sigma in (0.4, 0.4, 0.3, 0.1):
+        study.enqueue_trial({"mppi.sigma": sigma})
+    ev = _ScoresBySigma()
+    ran = tst.run_trials(study, space, ev, ["simulation_v3"], [100, 101, 102], 4,
+                         lx.InlineExecutor(), progress=False)  # fmt: skip
+    assert ran == 4
+    states = [t.state.name for t in study.trials]
+    assert states == ["COMPLETE", "COMPLETE", "COMPLETE", "PRUNED"]
+    assert [c for c in ev.calls if c[0] == "0.1"] == [("0.1", 100)]  # one seed, then pruned
+    assert study.trials[0].value == pytest.approx(4.0 + 0.01 * 101)  # mean over the seeds
+    # the total is the study's: a second call runs nothing; other settings are refused
+    again = tst.run_trials(study, space, ev, ["simulation_v3"], [100, 101, 102], 4,
+                           lx.InlineExecutor(), progress=False, log=lambda _m: None)  # fmt: skip
+    assert again == 0
+    other = tst.StudySettings(**{**settings.__dict__, "seeds": (100,)})
+    with pytest.raises(ValueError, match="other settings \\(seeds differ\\)"):
+        tst.open_study("s", storage, other, sampler_seed=0, pruner="median")
