@@ -370,3 +370,24 @@ def test_trials_are_pruned_seed_by_seed_and_the_study_stops_at_its_total(tmp_pat
     other = tst.StudySettings(**{**settings.__dict__, "seeds": (100,)})
     with pytest.raises(ValueError, match="other settings \\(seeds differ\\)"):
         tst.open_study("s", storage, other, sampler_seed=0, pruner="median")
+
+
+def test_robustness_and_performance_objectives_score_from_their_stores(tmp_path: Path) -> None:
+    from vimppi_controller.leaderboard import robustness as lr
+
+    ev = tobj.Evaluator("pendubot", "vimppi", None, tuple(TINY_FIXED), tmp_path,
+                        criteria=("time_delay",))  # fmt: skip
+    ex = lx.InlineExecutor()
+    (rob,) = ev.scores("robustness_v2", [((), 100)], ex)
+    folder = ev.store_for(()) / "robustness_seed_100" / "pendubot" / "data" / "tuned"
+    records = list(lr.read_store(folder).values())
+    assert len(records) == 5  # the quick subset of the delay criterion
+    assert rob == pytest.approx(lr.suite_scores(records)["time_delay"]["score"])
+    assert all(r["fingerprint_parts"] for r in records)
+    (perf,) = ev.scores("performance_v2", [((), 100)], ex)
+    scores = json.loads((ev.store_for(()) / "performance_seed_100" / "pendubot" / "data" / "tuned"
+                         / "scores.json").read_text())  # fmt: skip
+    assert perf == scores["realai_score"]
+    ran = ev.ran
+    assert ev.scores("robustness_v2", [((), 100)], ex) == [rob]  # stored: nothing runs again
+    assert ev.scores("performance_v2", [((), 100)], ex) == [perf] and ev.ran == ran
