@@ -288,9 +288,10 @@ def heldout(
     """Base and tuned config on ``seeds`` in one batch of runs: per objective ``paired``."""
     out: dict[str, Any] = {}
     for o in objectives:
-        configs = [((), s) for s in seeds] + [(tuple(overrides), s) for s in seeds]
+        # seed by seed, tuned then base: an interrupted check leaves complete pairs stored
+        configs = [c for s in seeds for c in ((tuple(overrides), s), ((), s))]
         scores = evaluator.scores(o, configs, executor)
-        out[o] = {"seeds": list(seeds), **paired(scores[: len(seeds)], scores[len(seeds) :])}
+        out[o] = {"seeds": list(seeds), **paired(scores[1::2], scores[0::2])}
     return out
 
 
