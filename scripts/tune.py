@@ -292,6 +292,7 @@ def main(argv: list[str] | None = None) -> int:
                 "again to resume"
             )
             return 130
+        tst.fail_stale(study)  # trials of processes that died show as failed, not running
         files = tst.write_report(
             out,
             study,

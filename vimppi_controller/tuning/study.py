@@ -177,6 +177,16 @@ def finished(study: Any) -> list[Any]:
     return study.get_trials(deepcopy=False, states=states)
 
 
+def fail_stale(study: Any) -> None:
+    """Mark trials whose process stopped beating (``grace_period``) as failed."""
+    import contextlib
+
+    import optuna
+
+    with contextlib.suppress(AttributeError, ValueError):  # a storage without heartbeats
+        optuna.storages.fail_stale_trials(study)
+
+
 def best_trials(study: Any) -> list[Any]:
     """Single objective: ``[best]``; several: the Pareto front, best first objective first."""
     import optuna
