@@ -28,6 +28,7 @@ slice plots.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -162,7 +163,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The executor of the running command (stopped at once by SIGTERM or Ctrl-C).
+_ACTIVE: list = []
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    """SIGTERM and Ctrl-C: stop the workers first (trial threads waiting on them then
+    return), then unwind; stored runs and finished trials stay."""
+    for ex in _ACTIVE:
+        ex.terminate()
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        return _main(argv)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        _ACTIVE.clear()
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from vimppi_controller.tuning import objectives as tobj
@@ -260,6 +283,7 @@ def main(argv: list[str] | None = None) -> int:
                 ex = None
             else:
                 ex = lx.make_executor(args.executor, workers, env, args.ray_address)
+                _ACTIVE.append(ex)
             try:
                 if ex is not None:
                     tst.run_trials(
@@ -283,6 +307,11 @@ def main(argv: list[str] | None = None) -> int:
                     held = tst.heldout(evaluator, objectives, overrides, heldout, ex)
                 elif best:  # a check made earlier for the same best trial still holds
                     held = tst.stored_heldout(out, best[0], heldout)
+            except BaseException:
+                if ex is not None:
+                    ex.terminate()  # no orphaned workers running queued runs
+                    ex = None
+                raise
             finally:
                 if ex is not None:
                     ex.close()

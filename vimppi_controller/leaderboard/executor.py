@@ -107,6 +107,10 @@ class Executor:
     def close(self) -> None:
         """Release the workers (queued runs are cancelled)."""
 
+    def terminate(self) -> None:
+        """Stop at once (after an interruption); by default the same as ``close``."""
+        self.close()
+
     def __enter__(self) -> Executor:
         return self
 
@@ -163,6 +167,13 @@ class ProcessExecutor(Executor):
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def terminate(self) -> None:
+        """Stop the workers now (an interrupted command: their unfinished runs are lost, the
+        stored ones stay), so no orphaned worker goes on running queued runs."""
+        for proc in list((getattr(self._pool, "_processes", None) or {}).values()):
+            proc.terminate()
+        self._pool.shutdown(wait=False, cancel_futures=True)
 
 
 class RayExecutor(Executor):
