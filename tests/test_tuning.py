@@ -231,7 +231,7 @@ def test_two_processes_share_one_sqlite_study_and_a_rerun_reuses_every_run(
     procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                               text=True) for _ in range(2)]  # fmt: skip
     logs = [p.communicate(timeout=600)[0] for p in procs]
-    assert all(p.returncode == 0 for p in procs), logs
+    assert all(p.returncode == 0 for p in procs), [log[-1500:] for log in logs]
     study = optuna.load_study(study_name="tune-pendubot-space",
                               storage=f"sqlite:///{out / 'study.db'}")  # fmt: skip
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]

@@ -154,7 +154,10 @@ def open_study(
             )
             break
         except Exception as err:
-            if attempt == 5 or ("already exists" not in str(err) and "locked" not in str(err)):
+            # creating tables, a study row or its attributes together: "already exists",
+            # "database is locked", "UNIQUE constraint failed"; anything else still fails
+            # after the last attempt, with the storage's own message
+            if attempt == 5:
                 raise ValueError(f"cannot open study {name!r} in {storage}: {err}") from None
             time.sleep(0.5 + attempt)
     stored = study.user_attrs.get("settings")
