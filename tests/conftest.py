@@ -1,8 +1,9 @@
-"""Test configuration: float64 JAX for the whole suite and the shared fixtures."""
+"""Test configuration: float64 JAX, no compilation cache, and the shared fixtures."""
 
 from __future__ import annotations
 
 import importlib.util
+import os
 from pathlib import Path
 from types import ModuleType
 
@@ -10,6 +11,9 @@ import jax
 import pytest
 
 jax.config.update("jax_enable_x64", True)
+# no persistent compilation cache in the suite (and in the scripts it starts): a test
+# about the cache sets VIMPPI_COMPILATION_CACHE itself
+os.environ["VIMPPI_COMPILATION_CACHE"] = "off"
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"

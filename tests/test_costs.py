@@ -51,3 +51,16 @@ def test_trajectory_cost_equals_its_definition(gamma):
         v = V[:, :, k]
         control = float(np.sum(gamma * v * np.array([25.0, 0.0]) * U + 0.1 * v * v))
         assert got[k] == pytest.approx(stage + terminal + control, rel=1e-12)
+
+
+def test_wrap_matches_the_modulo_form():
+    """``floor`` instead of XLA's slow floating ``%``: the same angles up to rounding."""
+    a = np.concatenate([np.linspace(-40.0, 40.0, 20001), [-np.pi, np.pi, 0.0, 3 * np.pi]])
+    w = np.asarray(costs.wrap_angle(jnp.asarray(a)))
+    ref = (a + np.pi) % (2.0 * np.pi) - np.pi
+    d = np.abs(w - ref)
+    d = np.minimum(d, np.abs(d - 2.0 * np.pi))  # -pi and pi are the same angle
+    assert d.max() < 1e-12
+    w32 = np.asarray(costs.wrap_angle(jnp.asarray(a, jnp.float32)))
+    d32 = np.abs(w32 - ref)
+    assert np.minimum(d32, np.abs(d32 - 2.0 * np.pi)).max() < 1e-5

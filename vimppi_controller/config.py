@@ -37,6 +37,7 @@ from vimppi_controller.fastmath import TRIG
 from vimppi_controller.integrators import VARIATIONAL_GUESSES, check_integrator
 from vimppi_controller.model import MODEL_KEYS, check_robot
 from vimppi_controller.model_draws import check_ranges as check_draw_ranges
+from vimppi_controller.noise import INTERPOLATIONS
 from vimppi_controller.stabilizer import STABILIZERS, WHILE_ACTIVE
 from vimppi_controller.warm_start import WARM_STARTS
 
@@ -104,6 +105,12 @@ class MPPIConfig:
         newton_steps, newton_tol, newton_guess: variational integrator options.
         trig: ``poly`` (the rollouts' branch-free polynomial ``sin``/``cos``,
             accurate to the dtype's rounding and faster on CPU) or ``xla``.
+        noise_knots: 0 (default, the paper): independent noise on every horizon
+            step. ``n`` (2 to ``horizon``): noise drawn on ``n`` evenly spaced knots
+            and interpolated onto the horizon (``noise_interpolation``: ``zero``,
+            ``linear`` or ``cubic``), as hydrax's spline MPPI: ``horizon / n`` times
+            fewer normals and smoother perturbations, another sampling distribution
+            (README, tuning hints).
         smoothing_window: moving-average window applied to the update (1: none).
         rollout_unroll: horizon steps per rollout-loop iteration (0: the whole
             horizon, fastest on CPU at a few seconds more compile time).
@@ -128,6 +135,8 @@ class MPPIConfig:
     newton_tol: float = 0.0
     newton_guess: str = "euler"
     trig: str = "poly"
+    noise_knots: int = 0
+    noise_interpolation: str = "linear"
     smoothing_window: int = 1
     rollout_unroll: int = 0
     seed: int = 0
@@ -164,6 +173,16 @@ class MPPIConfig:
             raise ConfigError(
                 f"mppi.newton_guess must be one of {', '.join(VARIATIONAL_GUESSES)}, "
                 f"got {self.newton_guess!r}"
+            )
+        if self.noise_knots != 0 and not 2 <= self.noise_knots <= self.horizon:
+            raise ConfigError(
+                "mppi.noise_knots must be 0 (noise on every step) or between 2 and the horizon "
+                f"({self.horizon}), got {self.noise_knots}"
+            )
+        if self.noise_interpolation not in INTERPOLATIONS:
+            raise ConfigError(
+                f"mppi.noise_interpolation must be one of {', '.join(INTERPOLATIONS)}, "
+                f"got {self.noise_interpolation!r}"
             )
         if self.trig not in TRIG:
             raise ConfigError(f"mppi.trig must be one of {', '.join(TRIG)}, got {self.trig!r}")
@@ -475,7 +494,7 @@ _SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = ("stabilizer", "estimator", "mod
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.
 _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
-    "mppi": ("ess_target", "lambda_min", "lambda_max"),
+    "mppi": ("ess_target", "lambda_min", "lambda_max", "noise_knots", "noise_interpolation"),
 }
 
 

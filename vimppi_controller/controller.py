@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from vimppi_controller import costs, detectors, model, model_draws, warm_start
+from vimppi_controller import compile_cache, costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.config import ConfigError, EstimatorConfig, VIMPPIConfig, load_config
 from vimppi_controller.estimation import StateEstimator
@@ -56,6 +56,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
 
     def __init__(self, config: VIMPPIConfig | None = None) -> None:
         super().__init__()
+        # before the first compile: a later process with the same code and settings
+        # loads the compiled step instead of compiling it (``compile_cache``)
+        self.compile_cache = compile_cache.enable()
         self.config = config or VIMPPIConfig()
         cfg = self.config
         self.robot = cfg.robot
@@ -87,6 +90,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             smoothing_window=m.smoothing_window,
             rollout_unroll=m.rollout_unroll,
             adaptive_temperature=m.ess_target > 0.0,
+            noise_knots=m.noise_knots,
+            noise_interpolation=m.noise_interpolation,
+            forecast=False,  # get_forecast() predicts on demand
         )
         #: per-sample model draws {key: (scale (K,), offset (K,))}, {} when off
         self.model_draws: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -156,6 +162,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             )  # fmt: skip
             self.estimator = estimator if estimator.active else None
         self._detect = jax.jit(self.planner.detect)
+        self._predict: Any = None  # jitted planner.predict, built by the first get_forecast()
         self._reset_switch_counters()
 
     # -- lifecycle -------------------------------------------------------------------
@@ -355,7 +362,12 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         H = self.planner.horizon
         t0 = float(self.state.t_prev)
         T = t0 + self.planner.mppi_dt * np.arange(H + 1)
-        return T, np.asarray(self.last_info.X, dtype=float), np.asarray(self.last_info.U, float)
+        X = self.last_info.X
+        if X is None:  # the step leaves the prediction out: roll the plan out now
+            if self._predict is None:
+                self._predict = jax.jit(self.planner.predict)
+            X = self._predict(self.params.model, self.state.x_prev, self.last_info.U)
+        return T, np.asarray(X, dtype=float), np.asarray(self.last_info.U, float)
 
     def get_init_trajectory(self) -> tuple[list, list, list]:
         """No precomputed reference trajectory: MPPI plans online."""

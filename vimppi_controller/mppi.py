@@ -36,7 +36,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from vimppi_controller import costs, detectors, integrators, model_draws, warm_start
+from vimppi_controller import costs, detectors, integrators, model_draws, noise, warm_start
 from vimppi_controller.model import ModelParams
 
 #: Bisection steps of the adaptive temperature in ``log lambda``. From the default
@@ -211,6 +211,14 @@ class Planner:
             ``params.temperature`` (``adaptive_temperature``) instead of using the
             fixed ``params.lam``. Static: with ``False`` the step is today's
             fixed-temperature computation.
+        noise_knots: 0 (default): independent noise on every horizon step. ``n``
+            (2 to H): noise drawn on ``n`` evenly spaced knots and interpolated onto
+            the horizon (``noise_interpolation``: ``zero``, ``linear`` or ``cubic``;
+            ``noise.interpolation_matrix``): ``H / n`` times fewer normals and
+            smoother perturbations, another sampling distribution.
+        forecast: compute ``info.X``, the predicted states of the returned plan (one
+            more single-sample rollout per call). ``False`` leaves ``info.X`` as
+            ``None``; ``predict(model, state.x_prev, state.U)`` gives it on demand.
     """
 
     def __init__(
@@ -227,6 +235,9 @@ class Planner:
         smoothing_window: int = 1,
         rollout_unroll: int = 0,
         adaptive_temperature: bool = False,
+        noise_knots: int = 0,
+        noise_interpolation: str = "linear",
+        forecast: bool = True,
     ) -> None:
         if samples < 1 or horizon < 1:
             raise ValueError(f"samples and horizon must be >= 1, got {samples}, {horizon}")
@@ -243,6 +254,20 @@ class Planner:
             )
         self.unroll = min(int(rollout_unroll), self.horizon) or self.horizon
         self.adaptive_temperature = bool(adaptive_temperature)
+        self.noise_knots = int(noise_knots)
+        self.noise_interpolation = str(noise_interpolation)
+        if self.noise_knots and not 2 <= self.noise_knots <= self.horizon:
+            raise ValueError(
+                f"noise_knots must be 0 (noise on every step) or between 2 and the horizon "
+                f"({self.horizon}), got {noise_knots}"
+            )
+        #: (H, knots) interpolation of the knot noise onto the horizon (None: no knots)
+        self.knot_matrix = (
+            noise.interpolation_matrix(self.noise_knots, self.horizon, self.noise_interpolation)
+            if self.noise_knots
+            else None
+        )
+        self.forecast = bool(forecast)
         options = integrator_options or {}
         self.integrator = integrator
         self.integrator_options: dict[str, Any] = dict(options)
@@ -254,7 +279,8 @@ class Planner:
         self.settings = (
             self.samples, self.horizon, self.mppi_dt, self.actuated, integrator,
             tuple(sorted(options.items())), detector, warm_start_name, self.smoothing_window,
-            self.unroll, self.adaptive_temperature,
+            self.unroll, self.adaptive_temperature, self.noise_knots,
+            self.noise_interpolation if self.noise_knots else "", self.forecast,
         )  # fmt: skip
         # Planners with the same static settings share one compiled step: a
         # leaderboard builds a controller per run and compiles only once.
@@ -322,18 +348,50 @@ class Planner:
     def sample(self, params: MPPIParams, key: Any, U: Any) -> tuple[Any, Any]:
         """Clipped samples ``V`` ``(H, 2, K)`` around ``U`` ``(H, 2)`` and their noise ``V - U``.
 
-        Noise is drawn only on the actuated joints; the passive joint's torque is
-        exactly 0 (its limit mask is 0).
+        Noise is drawn only on the actuated joints (``noise.normal``: the numbers of
+        ``jax.random.normal``), on every step or, with ``noise_knots``, on the knots
+        and interpolated over the horizon; the passive joint's torque is exactly 0
+        (its limit and mask are 0).
         """
         n_act = len(self.actuated)
-        eps = jax.random.normal(key, (self.horizon, n_act, self.samples), U.dtype)
-        idx = jnp.asarray(self.actuated)
-        noise = jnp.zeros((self.horizon, 2, self.samples), U.dtype)
-        noise = noise.at[:, idx, :].set(eps * params.sigma[idx][None, :, None])
-        lim = params.model.torque_limit[None, :, None]
-        mask = params.model.actuation[None, :, None]
-        V = jnp.clip(U[:, :, None] + noise, -lim, lim) * mask
+        steps = self.noise_knots or self.horizon
+        eps = noise.normal(key, (steps, n_act, self.samples), U.dtype)
+        if self.noise_knots:
+            eps = noise.interpolate_knots(eps, self.knot_matrix)
+        lim = params.model.torque_limit
+        mask = params.model.actuation
+        cols = []
+        for j in range(2):
+            u = U[:, j, None]
+            if j in self.actuated:
+                a = self.actuated.index(j)
+                v = jnp.clip(u + eps[:, a, :] * params.sigma[j], -lim[j], lim[j]) * mask[j]
+            else:  # no noise: every sample has the nominal torque (0 on a passive joint)
+                v = jnp.broadcast_to(
+                    jnp.clip(u, -lim[j], lim[j]) * mask[j], (self.horizon, self.samples)
+                )
+            cols.append(v)
+        V = jnp.stack(cols, 1)
         return V, V - U[:, :, None]
+
+    def update(self, params: MPPIParams, S: Any, dV: Any, U0: Any) -> tuple[Any, Any, Any, Any]:
+        """Weigh the costs ``S`` ``(K,)`` and add the weighted noise ``dV`` ``(H, 2, K)`` to ``U0``.
+
+        Returns ``(U_new (H, 2), w (K,), finite (K,), lambda)``: the clipped new
+        sequence, the weights (0 for non-finite costs), which costs were finite and
+        the temperature used (``params.lam`` or the adaptive one). The weighted sum
+        is one matrix-vector product per joint over the samples.
+        """
+        model = params.model
+        if self.adaptive_temperature:
+            lam = adaptive_temperature(S, params.temperature)
+        else:
+            lam = params.lam
+        w, finite = mppi_weights(S, lam)
+        dU = jnp.stack([jnp.where(finite, dV[:, j, :], 0.0) @ w for j in range(2)], -1)
+        dU = smooth_sequence(dU, self.smoothing_window)
+        U_new = jnp.clip(U0 + dU, -model.torque_limit, model.torque_limit) * model.actuation
+        return U_new, w, finite, lam
 
     def _plan(
         self, params: MPPIParams, state: MPPIState, x: Any, t: Any
@@ -364,21 +422,14 @@ class Planner:
         V, dV = self.sample(params, sub, U0)
         xs = self._rollout(self.sample_models(params), x, V)
         S = costs.trajectory_cost(params.cost, xs, U0, V)
-        if self.adaptive_temperature:
-            lam = adaptive_temperature(S, params.temperature)
-        else:
-            lam = params.lam
-        w, finite = mppi_weights(S, lam)
+        U_new, w, finite, lam = self.update(params, S, dV, U0)
         S = jnp.where(finite, S, jnp.inf)
         s_min = jnp.min(S)
-        dU = jnp.einsum("k,hjk->hj", w, jnp.where(finite[None, None, :], dV, 0.0))
-        dU = smooth_sequence(dU, self.smoothing_window)
-        U_new = jnp.clip(U0 + dU, -lim, lim) * mask
 
         valid = jnp.any(finite) & jnp.all(jnp.isfinite(U_new))
         U_out = jnp.where(valid, U_new, U_shift)
         u = U_out[0]
-        X = self.predict(model, x, U_out)
+        X = self.predict(model, x, U_out) if self.forecast else None
         n_finite = jnp.maximum(jnp.sum(finite), 1)
         info = PlanInfo(
             cost_min=s_min,

@@ -1,0 +1,104 @@
+"""JAX's persistent compilation cache for the controller's jitted step.
+
+Compiling the 4096 x 20 step takes 15-25 s on a 2-core CPU, and every process
+that builds a controller (each leaderboard worker, each official ``con_*.py``
+entry) paid it. With the cache, the first process writes the compiled
+executables to disk and every later process with the same code, settings, JAX
+version and machine loads them instead.
+
+Where: ``$VIMPPI_COMPILATION_CACHE`` if set (a directory; ``off``, ``0``,
+``none``, ``false`` or the empty string disable the cache), else
+``$XDG_CACHE_HOME/vimppi/jax``, else ``~/.cache/vimppi/jax``. Nothing happens at
+import: ``VIMPPIController`` calls ``enable()`` when it is built, and a script may
+call ``enable(path)`` itself. A cache directory the user already gave JAX
+(``jax_compilation_cache_dir``, e.g. through ``JAX_COMPILATION_CACHE_DIR``) is
+left as it is. The test suite switches the cache off (``tests/conftest.py``).
+
+What JAX 0.10 needs on CPU: ``jax_compilation_cache_dir`` (the directory;
+CPU executables are serialisable since JAX 0.4.26), ``jax_enable_compilation_cache``
+(True by default) and the thresholds ``jax_persistent_cache_min_compile_time_secs``
+(default 1 s: faster compiles are not written) and
+``jax_persistent_cache_min_entry_size_bytes`` (0: any size). ``enable`` lowers the
+compile-time threshold to ``MIN_COMPILE_TIME_S``, so that the many small jitted
+pieces (estimator, detector, warm start) are cached too; they add up to seconds
+of start-up. The cache is trusted code: keep it in a directory only you can write.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import jax
+
+#: environment variable that moves (a directory) or disables (``OFF_VALUES``) the cache
+ENV_VAR = "VIMPPI_COMPILATION_CACHE"
+OFF_VALUES = frozenset({"", "0", "off", "none", "false", "no"})
+#: compiles faster than this [s] are not written to the cache
+MIN_COMPILE_TIME_S = 0.1
+
+#: the directory this module gave JAX (None: it gave none)
+_enabled: str | None = None
+
+
+def default_dir() -> Path:
+    """``$XDG_CACHE_HOME/vimppi/jax``, or ``~/.cache/vimppi/jax`` without it."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "vimppi" / "jax"
+
+
+def cache_dir(setting: str | os.PathLike[str] | None = None) -> Path | None:
+    """The cache directory for ``setting`` (else ``$VIMPPI_COMPILATION_CACHE``, else the default).
+
+    Returns ``None`` when the setting or the variable switches the cache off.
+    """
+    value = os.fspath(setting) if setting is not None else os.environ.get(ENV_VAR)
+    if value is None:
+        return default_dir()
+    if value.strip().lower() in OFF_VALUES:
+        return None
+    return Path(value).expanduser()
+
+
+def enable(setting: str | os.PathLike[str] | None = None) -> Path | None:
+    """Point JAX's persistent compilation cache at ``cache_dir(setting)``; returns it.
+
+    Idempotent. ``None`` (and no change) when the cache is off or the directory
+    cannot be created; the directory the user configured when JAX already has
+    one that this module did not set. Switching off after an earlier ``enable``
+    in the same process detaches the cache again.
+    """
+    global _enabled
+    from jax.experimental.compilation_cache import compilation_cache as cc
+
+    current = jax.config.jax_compilation_cache_dir
+    if current and current != _enabled:
+        return Path(current)  # the user's own cache
+    path = cache_dir(setting)
+    if path is None:
+        if _enabled is not None:
+            jax.config.update("jax_compilation_cache_dir", None)
+            cc.reset_cache()
+            _enabled = None
+        return None
+    if _enabled == str(path):
+        return path
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    if _enabled is not None:
+        cc.reset_cache()  # another directory than before: reopen
+    jax.config.update("jax_compilation_cache_dir", str(path))
+    if jax.config.jax_persistent_cache_min_compile_time_secs > MIN_COMPILE_TIME_S:
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", MIN_COMPILE_TIME_S)
+    _enabled = str(path)
+    return path
+
+
+def enabled_dir() -> Path | None:
+    """The directory ``enable`` gave JAX in this process, or ``None``."""
+    return Path(_enabled) if _enabled else None
+
+
+__all__ = ["ENV_VAR", "MIN_COMPILE_TIME_S", "OFF_VALUES", "cache_dir", "default_dir", "enable"]
