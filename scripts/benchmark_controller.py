@@ -1,50 +1,41 @@
-"""Latency of the full VIMPPI control call ``get_control_output(x, t)``, with a profile.
+"""Latency of the full VIMPPI control call ``get_control_output(x, t)``, against a baseline.
 
     python scripts/benchmark_controller.py                     # 4096 x 20 variational (+ euler)
-    python scripts/benchmark_controller.py --all --force       # grid + profile -> results/...md
+    python scripts/benchmark_controller.py --all --baseline 8a2b697 --force   # -> results/...md
     python scripts/benchmark_controller.py --samples 1024 --integrator rk4 --json --no-write
+    python scripts/benchmark_controller.py --samples 1024 --variant knots5=noise_knots=5
 
 What is timed: one ``VIMPPIController`` per (samples, integrator), built from the
 robot's config with ``samples=``, ``horizon=`` and ``integrator=`` overrides,
 compiled by ``init()`` and warmed up, then each call of
 ``get_control_output(x, t)`` (NumPy state in, NumPy torque out: conversion,
 dispatch and the jitted step) is timed with ``time.perf_counter`` (wall) and
-``time.process_time`` (CPU time of the process, all threads: for a call on one
-thread it leaves out the time spent waiting for a core, an estimate of the wall
-time on an idle machine; for a call that XLA spreads over several threads it is
-the work done, and the summary says which it was). The states
-replay a recorded swing-up (``../shared/reference/<robot>_ar_eapo_seed0_sim_swingup.csv.gz``
-when present, else ``--states FILE``, else random states near the swing-up
-path) and ``t`` advances by 0.002 s per call, as in the harness, so no
-disturbance is detected and the plan shifts as in a real run. The controllers
-alternate call by call (``--rounds R``: blocks of ``calls / R`` calls), the order
-rotating each round, so that load changes on this shared machine hit all of
-them alike; the ratio of each integrator to ``euler`` at the same sample count
-is the median of the paired per-round ratios of the same run. A fixed NumPy
-workload (the *load probe*) is timed once per round: its median says how loaded
-the machine was.
+``time.process_time`` (CPU time of the process, all threads). The states replay
+a recorded swing-up (``../shared/reference/<robot>_ar_eapo_seed0_sim_swingup.csv.gz``
+when present, else ``--states FILE``, else random states near the swing-up path)
+and ``t`` advances by 0.002 s per call, as in the harness, so no disturbance is
+detected and the plan shifts as in a real run.
 
-``--profile`` (on with ``--all``) breaks one call (``--profile-samples`` x
-``--horizon``, ``--profile-integrator``) into jitted pieces of the ``Planner``
-(noise sampling, rollout, cost, weighting/update, the rest of the jitted step,
-Python/dispatch) and compares, on the same inputs:
+The controllers alternate call by call (``--rounds R``: blocks of ``calls / R``
+calls), the order rotating each round, so that load changes on this shared
+machine hit all of them alike; ratios are medians of the paired per-round
+ratios of the same run. A fixed NumPy workload (the *load probe*) is timed once
+per round: its median says how loaded the machine was.
 
-* rollout forms built from the library's own options
-  (``integrators.get_component_step(integrator, trig=..., coulomb=..., **the
-  config's other options)`` rolled out with ``lax.scan(..., unroll=...)``): the
-  planner as configured, the library's form before the speed-up (``trig="xla"``,
-  ``coulomb=True``, ``unroll=1``), each option changed alone from that form,
-  sample chunks (``lax.map``, not a library option), and explicit Euler in the
-  old and the current form;
-* transcendental functions: XLA's ``sin``/``cos``, the library's polynomial
-  ``fastmath.sincos`` and NumPy's; XLA's ``arctan`` (the library's, used only
-  where the model has Coulomb friction) against ``poly_arctan``, a polynomial
-  tried in this script only;
-* alternatives the library does not have: other noise generators (``rbg`` keys,
-  Box-Muller, antithetic samples, a pre-drawn bank) and XLA/JAX environment
-  settings (``XLA_FLAGS``, ``JAX_DEFAULT_PRNG_IMPL``), each in a child process of
-  this script since they must be set before JAX starts. ``--no-env`` skips the
-  child processes.
+``--baseline REV`` (a git revision of this repository, extracted with ``git
+archive`` into a temporary folder, or the path of a checkout) times the same
+controllers of that code in the same run: each in a child process
+(``scripts/benchmark_worker.py`` with the baseline first on ``PYTHONPATH``) that
+takes its turn in the rotation, one call per request, so the baseline is
+interleaved call by call too; its rows carry ``"code": "baseline"`` and each
+current row its ``speedup_vs_baseline``. ``--variant NAME=KEY=VALUE[,KEY=VALUE]``
+adds rows of the current code with more overrides (e.g. ``noise_knots=5``).
+
+``--profile`` (on with ``--all``) breaks one call into jitted pieces of the
+``Planner`` (noise sampling, rollout, cost, weighting/update, the rest of the
+jitted step, Python/dispatch). The experiments behind the rollout's speed
+(rollout forms, transcendental functions, other noise generators, XLA settings)
+live in ``scripts/controller_experiments.py``.
 
 ``--json`` prints one JSON object on the last line: the first requested row's
 ``samples``, ``horizon``, ``integrator``, ``median_ms``, ``p99_ms``, ``hz`` at
@@ -52,25 +43,27 @@ the top level and every row under ``"rows"``, with ``"machine"``,
 ``"jax_version"``, ``"load_average"``, the targets, the profile and
 ``"upstream_references"``: upstream VIMPPI's latencies stored from other
 machines, printed as references with their machines, never divided by this
-run's times. The
-Markdown summary goes to ``--out`` (default ``results/benchmark_controller.md``);
-an existing file is kept unless ``--force`` (``--no-write`` writes nothing).
-A benchmark is not resumable by design: its numbers are only comparable
-within one run.
+run's times. The Markdown summary goes to ``--out`` (default
+``results/benchmark_controller.md``); an existing file is kept unless
+``--force`` (``--no-write`` writes nothing). A benchmark is not resumable by
+design: its numbers are only comparable within one run.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime as dt_
+import io
 import json
 import math
 import os
 import platform
 import shlex
-import statistics
 import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -83,7 +76,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from vimppi_controller import costs, fastmath, integrators
+from vimppi_controller import costs, integrators
 from vimppi_controller.controller import VIMPPIController, build_vimppi
 from vimppi_controller.harness.trajectory import read_csv
 from vimppi_controller.machine import cpu_model
@@ -125,44 +118,14 @@ UPSTREAM_REFERENCES: tuple[dict[str, Any], ...] = (
         "ours_ms": 1.57,
     },
 )
-#: Targets of the issue (horizon 20).
+#: Targets (horizon 20): issue 13's rates (the paper's GPU rate at 4096 samples) and
+#: speed-up over the baseline, and issue 2's cost of variational over Euler rollouts.
 TARGET_HORIZON = 20
-TARGET_HZ_4096 = 150.0
-TARGET_HZ_1024 = 500.0
+TARGET_HZ_4096 = 600.0
+TARGET_HZ_1024 = 1500.0
+TARGET_SPEEDUP = 2.0
 TARGET_RATIO = 1.5
 DEFAULT_OUT = "results/benchmark_controller.md"
-
-#: Child-process settings tried by the profile: name -> (description, env changes).
-#: ``XLA_FLAGS`` entries are appended to any flags already set.
-ENV_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
-    "default": ("no change", {}),
-    "eigen_single_thread": (
-        "`XLA_FLAGS=--xla_cpu_multi_thread_eigen=false`",
-        {"XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"},
-    ),
-    "host_devices_2": (
-        "`XLA_FLAGS=--xla_force_host_platform_device_count=2`",
-        {"XLA_FLAGS": "--xla_force_host_platform_device_count=2"},
-    ),
-    "fast_math": (
-        "`XLA_FLAGS=--xla_cpu_enable_fast_math=true`",
-        {"XLA_FLAGS": "--xla_cpu_enable_fast_math=true"},
-    ),
-    "legacy_emitters": (
-        "`XLA_FLAGS=--xla_cpu_use_fusion_emitters=false`",
-        {"XLA_FLAGS": "--xla_cpu_use_fusion_emitters=false"},
-    ),
-    "no_thunk_runtime": (
-        "`XLA_FLAGS=--xla_cpu_use_thunk_runtime=false`",
-        {"XLA_FLAGS": "--xla_cpu_use_thunk_runtime=false"},
-    ),
-    "prng_rbg": ("`JAX_DEFAULT_PRNG_IMPL=rbg`", {"JAX_DEFAULT_PRNG_IMPL": "rbg"}),
-    "prng_unsafe_rbg": (
-        "`JAX_DEFAULT_PRNG_IMPL=unsafe_rbg`",
-        {"JAX_DEFAULT_PRNG_IMPL": "unsafe_rbg"},
-    ),
-}
-
 
 # ---------------------------------------------------------------------------
 # Machine, states, controllers
@@ -275,16 +238,170 @@ class Replay:
         self.controller = controller
         self.states = np.asarray(states, dtype=float)
         self.i = 0
+        self.compile_s = controller.compile_s
 
     def call(self) -> float:
         """One ``get_control_output`` call; returns its wall time [s]."""
+        return self.timed_call()[0]
+
+    def timed_call(self) -> tuple[float, float]:
+        """One call; returns its wall time and the process CPU time [s]."""
         x = self.states[self.i % len(self.states)]
         t = self.i * CALL_DT
+        c0 = time.process_time()
         start = time.perf_counter()
         self.controller.get_control_output(x, t)
         elapsed = time.perf_counter() - start
+        cpu = time.process_time() - c0
         self.i += 1
-        return elapsed
+        return elapsed, cpu
+
+    def counts(self) -> tuple[int, int]:
+        """Detections and rejected plans so far."""
+        return self.controller.n_detections, self.controller.n_invalid
+
+    def close(self) -> None:
+        """Nothing to release (the controller lives in this process)."""
+
+
+class Worker:
+    """A controller of another checkout in a child process (``benchmark_worker.py``).
+
+    Same interface as ``Replay``: ``timed_call`` sends the next state and time and
+    returns the wall and CPU time the child measured around its
+    ``get_control_output`` call (the pipe is not timed; this process waits
+    meanwhile, as it waits for its own calls).
+    """
+
+    def __init__(
+        self,
+        root: Path,
+        robot: str,
+        samples: int,
+        horizon: int,
+        integrator: str,
+        states: np.ndarray,
+        config: str | None = None,
+        overrides: Sequence[str] = (),
+    ) -> None:
+        self.states = np.asarray(states, dtype=float)
+        self.i = 0
+        cmd = [
+            sys.executable, str(REPO / "scripts" / "benchmark_worker.py"), "--robot", robot,
+            "--samples", str(samples), "--horizon", str(horizon), "--integrator", integrator,
+        ]  # fmt: skip
+        if config:
+            cmd += ["--config", config]
+        for item in overrides:
+            cmd += ["--override", item]
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(
+            [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]
+        )
+        self.proc = subprocess.Popen(
+            cmd, cwd=root, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+        )
+        ready = self._read()
+        library = Path(ready["library"]).resolve()
+        if Path(root).resolve() not in library.parents:
+            self.close()
+            raise SystemExit(f"--baseline {root}: the worker imported {library}, not the baseline")
+        self.compile_s = float(ready["compile_s"])
+
+    def _read(self) -> dict[str, Any]:
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            raise SystemExit(f"baseline worker exited (status {self.proc.poll()}); see its stderr")
+        return json.loads(line)
+
+    def _send(self, request: dict[str, Any]) -> dict[str, Any]:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(json.dumps(request) + "\n")
+        self.proc.stdin.flush()
+        return self._read()
+
+    def call(self) -> float:
+        """One call in the child; its wall time [s]."""
+        return self.timed_call()[0]
+
+    def timed_call(self) -> tuple[float, float]:
+        """One call in the child; its wall and CPU time [s]."""
+        x = self.states[self.i % len(self.states)]
+        reply = self._send({"x": [float(v) for v in x], "t": self.i * CALL_DT})
+        self.i += 1
+        return float(reply["wall"]), float(reply["cpu"])
+
+    def counts(self) -> tuple[int, int]:
+        """Detections and rejected plans so far (asked from the child)."""
+        reply = self._send({"stats": True})
+        return int(reply["detections"]), int(reply["invalid"])
+
+    def close(self) -> None:
+        """End the child (end of input)."""
+        if self.proc.poll() is None:
+            assert self.proc.stdin is not None
+            self.proc.stdin.close()
+            try:
+                self.proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+
+
+@contextlib.contextmanager
+def baseline_checkout(spec: str | None) -> Iterator[Path | None]:
+    """The baseline's root folder: ``spec`` itself if it is a folder, else ``git archive spec``
+    extracted into a temporary folder (removed afterwards); ``None`` without a baseline."""
+    if spec is None:
+        yield None
+        return
+    if Path(spec).is_dir():
+        if not (Path(spec) / "vimppi_controller").is_dir():
+            raise SystemExit(f"--baseline {spec}: no vimppi_controller/ in that folder")
+        yield Path(spec).resolve()
+        return
+    with tempfile.TemporaryDirectory(prefix="vimppi-baseline-") as tmp:
+        archive = subprocess.run(
+            ["git", "archive", "--format=tar", spec], cwd=REPO, capture_output=True, check=False
+        )
+        if archive.returncode != 0:
+            raise SystemExit(
+                f"--baseline {spec}: neither a folder nor a git revision of {REPO} "
+                f"({archive.stderr.decode().strip()})"
+            )
+        with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
+            tar.extractall(tmp, filter="data")
+        yield Path(tmp)
+
+
+def describe_baseline(spec: str | None) -> str | None:
+    """``spec`` with its full commit where it is a git revision."""
+    if spec is None or Path(spec).is_dir():
+        return spec
+    try:
+        full = subprocess.run(
+            ["git", "rev-parse", "--short", spec], cwd=REPO, capture_output=True, text=True,
+            check=True, timeout=10,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return spec
+    return (
+        f"commit {full}" if full.startswith(spec) or spec.startswith(full) else f"{spec} ({full})"
+    )
+
+
+def parse_variants(items: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    """``NAME=KEY=VALUE[,KEY=VALUE]`` strings -> ``{NAME: (KEY=VALUE, ...)}``."""
+    out: dict[str, tuple[str, ...]] = {}
+    for item in items:
+        name, sep, rest = item.partition("=")
+        overrides = tuple(p for p in rest.split(",") if p)
+        if not sep or not name or not overrides or any("=" not in p for p in overrides):
+            raise ValueError(
+                f"--variant {item!r}: write NAME=KEY=VALUE[,KEY=VALUE], e.g. knots5=noise_knots=5"
+            )
+        out[name] = overrides
+    return out
 
 
 def load_probe(n: int = 100_000) -> Callable[[], float]:
@@ -330,85 +447,124 @@ def measure(
     rounds: int | None = None,
     config: str | None = None,
     overrides: Sequence[str] = (),
+    baseline: Path | None = None,
+    variants: dict[str, tuple[str, ...]] | None = None,
     progress: bool = True,
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """Time ``get_control_output`` for each ``(samples, integrator)``, interleaved.
 
-    Returns the rows (one per config, in the given order) and the load probe's
-    summary. Each round gives every controller ``ceil(calls / rounds)``
+    Returns the rows and the load probe's summary. Per config: the current code,
+    then each of ``variants`` (more overrides), then the ``baseline`` checkout (a
+    child process). Each round gives every controller ``ceil(calls / rounds)``
     consecutive calls (``rounds=None``: one call, the finest interleaving),
     starting with a different controller each round. ``ratio_to_euler`` is the
     median over the rounds of the paired ratio of round medians (robust to load
-    drift); ``ratio_p25``/``ratio_p75`` its spread.
+    drift), ``ratio_p25``/``ratio_p75`` its spread; ``speedup_vs_baseline`` the
+    same for baseline / current.
     """
     rounds = calls if rounds is None else rounds
     per_round = max(1, math.ceil(calls / rounds))
-    replays: list[Replay] = []
-    compile_s: list[float] = []
-    for samples, integ in tqdm(configs, desc="compile", disable=not progress):
-        c = make_controller(robot, samples, horizon, integ, config, overrides)
-        compile_s.append(c.compile_s)
-        replay = Replay(c, states)
-        for _ in range(warmup):
-            replay.call()
-        replays.append(replay)
-    probe = load_probe()
-    probe_times: list[float] = []
-    times: list[list[list[float]]] = [[] for _ in configs]  # [config][round][call]
-    cpu: list[list[list[float]]] = [[] for _ in configs]  # process CPU time, same layout
-    bar = tqdm(total=rounds * per_round * len(configs), desc="timing", disable=not progress)
-    for r in range(rounds):
-        probe_times.append(probe())
-        order = [(r + j) % len(configs) for j in range(len(configs))]
-        block: dict[int, tuple[list[float], list[float]]] = {}
-        for j in order:
-            wall_j, cpu_j = [], []
-            for _ in range(per_round):
-                c0 = time.process_time()
-                wall_j.append(replays[j].call())
-                cpu_j.append(time.process_time() - c0)
-            block[j] = (wall_j, cpu_j)
-            bar.update(per_round)
-        for j in range(len(configs)):
-            times[j].append(block[j][0])
-            cpu[j].append(block[j][1])
-    bar.close()
+    variants = variants or {}
+    runners: list[Replay | Worker] = []
+    labels: list[dict[str, Any]] = []
+    todo: list[tuple[int, str, str | None, str]] = []
+    for samples, integ in configs:
+        todo.append((samples, integ, None, "current"))
+        todo += [(samples, integ, name, "current") for name in variants]
+        if baseline is not None:
+            todo.append((samples, integ, None, "baseline"))
+    try:
+        for samples, integ, variant, code in tqdm(todo, desc="compile", disable=not progress):
+            extra = [*overrides, *variants.get(variant or "", ())]
+            if code == "baseline":
+                assert baseline is not None
+                runner: Replay | Worker = Worker(
+                    baseline, robot, samples, horizon, integ, states, config, extra
+                )
+            else:
+                runner = Replay(
+                    make_controller(robot, samples, horizon, integ, config, extra), states
+                )
+            for _ in range(warmup):
+                runner.timed_call()
+            runners.append(runner)
+            labels.append(
+                {"samples": samples, "integrator": integ, "variant": variant, "code": code}
+            )
+        probe = load_probe()
+        probe_times: list[float] = []
+        n = len(runners)
+        times: list[list[list[float]]] = [[] for _ in range(n)]  # [runner][round][call]
+        cpu: list[list[list[float]]] = [[] for _ in range(n)]  # process CPU time, same layout
+        bar = tqdm(total=rounds * per_round * n, desc="timing", disable=not progress)
+        for r in range(rounds):
+            probe_times.append(probe())
+            block: dict[int, tuple[list[float], list[float]]] = {}
+            for j in [(r + k) % n for k in range(n)]:
+                pairs = [runners[j].timed_call() for _ in range(per_round)]
+                block[j] = ([p[0] for p in pairs], [p[1] for p in pairs])
+                bar.update(per_round)
+            for j in range(n):
+                times[j].append(block[j][0])
+                cpu[j].append(block[j][1])
+        bar.close()
+        counts = [runner.counts() for runner in runners]
+    finally:
+        for runner in runners:
+            runner.close()
     rows: list[dict[str, Any]] = []
-    for j, (samples, integ) in enumerate(configs):
+    for j, label in enumerate(labels):
         flat = [t for rnd in times[j] for t in rnd]
         cpu_ms = float(np.median([t for rnd in cpu[j] for t in rnd])) * 1e3
-        c = replays[j].controller
         rows.append(
             {
                 "robot": robot,
-                "samples": samples,
+                **label,
                 "horizon": horizon,
-                "integrator": integ,
                 **summarize(flat),
                 "cpu_ms": cpu_ms,
                 "cpu_hz": 1000.0 / cpu_ms if cpu_ms > 0 else math.inf,
                 "calls": len(flat),
-                "compile_s": compile_s[j],
-                "detections": c.n_detections,
-                "invalid_plans": c.n_invalid,
+                "compile_s": runners[j].compile_s,
+                "detections": counts[j][0],
+                "invalid_plans": counts[j][1],
                 "round_medians_ms": [float(np.median(rnd)) * 1e3 for rnd in times[j]],
                 "round_cpu_ms": [float(np.median(rnd)) * 1e3 for rnd in cpu[j]],
             }
         )
+
+    def paired(num: dict[str, Any], den: dict[str, Any], key: str) -> np.ndarray:
+        return np.asarray(num[key]) / np.maximum(np.asarray(den[key]), 1e-9)
+
     for row in rows:
+        same = [b for b in rows if b["samples"] == row["samples"] and b["code"] == row["code"]]
         base = next(
-            (b for b in rows if b["samples"] == row["samples"] and b["integrator"] == BASELINE),
+            (b for b in same if b["integrator"] == BASELINE and b["variant"] == row["variant"]),
             None,
         )
         if base is None:
             row["ratio_to_euler"] = None
-            continue
-        per = np.asarray(row["round_medians_ms"]) / np.asarray(base["round_medians_ms"])
-        row["ratio_to_euler"] = float(np.median(per))
-        row["ratio_p25"], row["ratio_p75"] = (float(v) for v in np.percentile(per, [25, 75]))
-        row["ratio_of_medians"] = row["median_ms"] / base["median_ms"]
-        cpu_per = np.asarray(row["round_cpu_ms"]) / np.maximum(base["round_cpu_ms"], 1e-9)
-        row["cpu_ratio_to_euler"] = float(np.median(cpu_per))
+        else:
+            per = paired(row, base, "round_medians_ms")
+            row["ratio_to_euler"] = float(np.median(per))
+            row["ratio_p25"], row["ratio_p75"] = (float(v) for v in np.percentile(per, [25, 75]))
+            row["ratio_of_medians"] = row["median_ms"] / base["median_ms"]
+            row["cpu_ratio_to_euler"] = float(np.median(paired(row, base, "round_cpu_ms")))
+        old = next(
+            (
+                b for b in rows
+                if b["code"] == "baseline" and b["samples"] == row["samples"]
+                and b["integrator"] == row["integrator"]
+            ),
+            None,
+        )  # fmt: skip
+        if row["code"] == "current" and old is not None:
+            per = paired(old, row, "round_medians_ms")
+            row["speedup_vs_baseline"] = float(np.median(per))
+            row["speedup_p25"], row["speedup_p75"] = (
+                float(v) for v in np.percentile(per, [25, 75])
+            )
+            row["cpu_speedup_vs_baseline"] = float(np.median(paired(old, row, "round_cpu_ms")))
     probe_ms = np.asarray(probe_times) * 1e3
     return rows, {"median_ms": float(np.median(probe_ms)), "max_ms": float(np.max(probe_ms))}
 
@@ -418,8 +574,18 @@ def measure(
 # ---------------------------------------------------------------------------
 
 
-def _row(rows: Sequence[dict[str, Any]], samples: int, integ: str) -> dict[str, Any] | None:
-    return next((r for r in rows if r["samples"] == samples and r["integrator"] == integ), None)
+def _row(
+    rows: Sequence[dict[str, Any]], samples: int, integ: str, code: str = "current"
+) -> dict[str, Any] | None:
+    """The row of ``samples`` and ``integ`` (the default config: no variant) of ``code``."""
+    return next(
+        (
+            r for r in rows
+            if r["samples"] == samples and r["integrator"] == integ
+            and r.get("code", "current") == code and not r.get("variant")
+        ),
+        None,
+    )  # fmt: skip
 
 
 #: CPU time above this multiple of the wall time means the call ran on several threads
@@ -453,6 +619,19 @@ def targets(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "met": None if v is None else v["hz"] >= goal,
                 "idle_estimate": None if cpu_hz is None else f"{cpu_hz:.1f} Hz",
                 "idle_met": None if cpu_hz is None else cpu_hz >= goal,
+            }
+        )
+    for samples in sorted({r["samples"] for r in h20}, reverse=True):
+        v = _row(h20, samples, "variational")
+        if v is None or v.get("speedup_vs_baseline") is None:
+            continue
+        out.append(
+            {
+                "target": f">= {TARGET_SPEEDUP:g} x the baseline at {samples} x 20, variational",
+                "measured": f"{v['speedup_vs_baseline']:.2f} x",
+                "met": v["speedup_vs_baseline"] >= TARGET_SPEEDUP,
+                "idle_estimate": f"{v['cpu_speedup_vs_baseline']:.2f} x",
+                "idle_met": v["cpu_speedup_vs_baseline"] >= TARGET_SPEEDUP,
             }
         )
     for samples in sorted({r["samples"] for r in h20}, reverse=True):
@@ -538,321 +717,6 @@ def blocking(fn: Callable[..., Any], *args: Any) -> Callable[[], Any]:
     return lambda: jax.block_until_ready(fn(*args))
 
 
-def weights_update(S: Any, dV: Any, U0: Any, lam: Any, lim: Any, mask: Any) -> tuple[Any, Any]:
-    """The step's weighting and update, as ``Planner.plan`` does it.
-
-    ``S`` ``(K,)`` costs, ``dV`` ``(H, 2, K)`` clipped noise, ``U0`` ``(H, 2)`` the
-    nominal sequence [Nm]; returns the new sequence ``(H, 2)`` and the ESS.
-    """
-    finite = jnp.isfinite(S)
-    S = jnp.where(finite, S, jnp.inf)
-    w = jax.nn.softmax(-(S - jnp.min(S)) / lam)
-    w = jnp.where(finite, w, 0.0)
-    dU = jnp.einsum("k,hjk->hj", w, jnp.where(finite[None, None, :], dV, 0.0))
-    return jnp.clip(U0 + dU, -lim, lim) * mask, 1.0 / jnp.sum(w * w)
-
-
-def make_rollout(
-    step: Callable[..., Any], dt: float, *, unroll: int | bool = 1, chunk: int | None = None
-) -> Callable[..., Any]:
-    """A rollout like ``Planner._rollout``: ``(model, x0 (4,), V (H, 2, K)) -> 4 x (H, K)``.
-
-    ``unroll``: ``lax.scan``'s unroll factor; ``chunk``: roll the samples out in
-    chunks of this many (``lax.map`` over chunks) to keep the intermediates in cache.
-    """
-
-    def scan_rollout(model: Any, x0: Any, V: Any) -> tuple[Any, ...]:
-        K = V.shape[-1]
-        s0 = tuple(jnp.full((K,), x0[i], V.dtype) for i in range(4))
-
-        def body(s: Any, v: Any) -> tuple[Any, Any]:
-            sn = tuple(c.astype(V.dtype) for c in step(model, s, (v[0], v[1]), dt))
-            return sn, sn
-
-        return jax.lax.scan(body, s0, V, unroll=unroll)[1]
-
-    if chunk is None:
-        return scan_rollout
-
-    def chunked(model: Any, x0: Any, V: Any) -> tuple[Any, ...]:
-        H, n, K = V.shape
-        if K % chunk:
-            raise ValueError(f"samples {K} are not a multiple of the chunk {chunk}")
-        Vc = V.reshape(H, n, K // chunk, chunk).transpose(2, 0, 1, 3)
-        xs = jax.lax.map(lambda v: scan_rollout(model, x0, v), Vc)  # 4 x (C, H, chunk)
-        return tuple(c.transpose(1, 0, 2).reshape(H, K) for c in xs)
-
-    return chunked
-
-
-def compiled(fn: Callable[..., Any], *args: Any) -> Callable[..., Any]:
-    """``jax.jit(fn)`` compiled for ``args``."""
-    return jax.jit(fn).lower(*args).compile()
-
-
-# -- rollout forms from the library's options ----------------------------------------
-
-#: The library's rollout before the speed-up: XLA ``sin``/``cos``, the Coulomb
-#: friction terms traced, one horizon step per ``lax.scan`` iteration.
-OLD_FORM: dict[str, Any] = {"trig": "xla", "coulomb": True, "unroll": 1}
-
-
-def planner_integrator(planner: Planner) -> tuple[str, dict[str, Any]]:
-    """The integrator name and options (``trig``, ``coulomb`` included) the planner was built with.
-
-    Read from ``Planner.integrator`` / ``Planner.integrator_options``, i.e. what
-    the controller actually passed, ``coulomb`` included.
-    """
-    return planner.integrator, dict(planner.integrator_options)
-
-
-def configured_form(planner: Planner) -> dict[str, Any]:
-    """``trig``, ``coulomb`` and ``unroll`` of the planner's rollout (the options' defaults
-    where the planner was built without them)."""
-    _, options = planner_integrator(planner)
-    return {
-        "trig": options.get("trig", "xla"),
-        "coulomb": bool(options.get("coulomb", True)),
-        "unroll": planner.unroll,
-    }
-
-
-def form_text(trig: str, coulomb: bool, unroll: int | bool) -> str:
-    """The options of a rollout form as Markdown code."""
-    return f'`trig="{trig}"`, `coulomb={coulomb}`, `unroll={unroll}`'
-
-
-def rollout_forms(planner: Planner, model: Any) -> dict[str, tuple[str, Callable[..., Any]]]:
-    """Rollout forms to compare: name -> (description, ``f(model, x0, V) -> 4 x (H, K)``).
-
-    ``current`` is ``Planner._rollout``; the others are ``make_rollout`` of
-    ``integrators.get_component_step`` with the planner's own options except
-    ``trig``, ``coulomb`` and ``unroll``: ``old`` is the library before the
-    speed-up (``OLD_FORM``), ``old_poly``, ``old_no_coulomb`` (only where the
-    model's cf1 = cf2 = 0, where it is exact) and ``old_unrolled`` change one
-    option of it, ``chunk_N`` rolls the configured form out in sample chunks,
-    ``euler_old``/``euler_current`` are explicit Euler in the old and the
-    configured form (absent when the planner's integrator is Euler).
-    """
-    integ, options = planner_integrator(planner)
-    fixed = {k: v for k, v in options.items() if k not in integrators.COMMON_OPTIONS}
-    now = configured_form(planner)
-    horizon, samples, dt = planner.horizon, planner.samples, planner.mppi_dt
-
-    def form(
-        name: str, trig: str, coulomb: bool, unroll: int | bool, chunk: int | None = None
-    ) -> Callable[..., Any]:
-        own = fixed if name == integ else {}
-        step = integrators.get_component_step(name, **own, trig=trig, coulomb=coulomb)
-        return make_rollout(step, dt, unroll=unroll, chunk=chunk)
-
-    old = OLD_FORM
-    forms: dict[str, tuple[str, Callable[..., Any]]] = {
-        "current": (f"`Planner._rollout` as configured ({form_text(**now)})", planner._rollout),
-        "old": (
-            "XLA sin/cos, Coulomb term traced, scan loop (the library before the speed-up: "
-            f"{form_text(**old)})",
-            form(integ, **old),
-        ),
-        "old_poly": (
-            'the old form with only polynomial sin/cos (`trig="poly"`)',
-            form(integ, **{**old, "trig": "poly"}),
-        ),
-    }
-    cf = np.asarray([model.cf1, model.cf2], dtype=float)
-    if np.all(cf == 0.0):
-        forms["old_no_coulomb"] = (
-            "the old form with only the Coulomb term dropped (`coulomb=False`; exact: the model's "
-            "cf1 = cf2 = 0)",
-            form(integ, **{**old, "coulomb": False}),
-        )
-    forms["old_unrolled"] = (
-        f"the old form with only the horizon unrolled (`unroll={horizon}`)",
-        form(integ, **{**old, "unroll": horizon}),
-    )
-    for chunk in (512, 1024):
-        if samples > chunk and samples % chunk == 0:
-            forms[f"chunk_{chunk}"] = (
-                f"as configured, samples in chunks of {chunk} (`lax.map`; not a library option)",
-                form(integ, **now, chunk=chunk),
-            )
-    if integ != BASELINE:
-        forms["euler_old"] = (
-            f"explicit Euler, the old form ({form_text(**old)})",
-            form(BASELINE, **old),
-        )
-        forms["euler_current"] = (
-            f"explicit Euler, the library's current form ({form_text(**now)})",
-            form(BASELINE, **now),
-        )
-    return forms
-
-
-def poly_arctan(x: Any) -> Any:
-    """``arctan`` by a degree-11 odd polynomial on [0, 1] and ``pi/2 - atan(1/x)`` beyond.
-
-    An experiment of this script only: the library has no polynomial ``arctan``
-    (``fastmath.POLY.arctan`` is XLA's); its rollouts drop the ``atan`` of the
-    Coulomb friction instead where the model has none (``coulomb=False``).
-    """
-    ax = jnp.abs(x)
-    big = ax > 1.0
-    z = jnp.where(big, 1.0 / jnp.maximum(ax, 1e-30), ax)
-    z2 = z * z
-    c = (0.99997726, -0.33262347, 0.19354346, -0.11643287, 0.05265332, -0.0117212)
-    p = c[5]
-    for coeff in c[4::-1]:
-        p = coeff + z2 * p
-    p = z * p
-    return jnp.sign(x) * jnp.where(big, 0.5 * math.pi - p, p)
-
-
-def _subjaxprs(value: Any) -> Iterator[Any]:
-    """Jaxprs nested in an equation parameter (``jaxpr``, ``body_jaxpr``, ``branches``)."""
-    if hasattr(value, "eqns"):
-        yield value
-    elif hasattr(getattr(value, "jaxpr", None), "eqns"):
-        yield value.jaxpr
-    elif isinstance(value, tuple | list):
-        for v in value:
-            yield from _subjaxprs(v)
-
-
-def count_primitives(step: Callable[..., Any], model: Any, dt: float) -> dict[str, int]:
-    """Transcendental and division primitives in one traced step on scalars."""
-    z = jnp.zeros((), jnp.float32)
-    traced = jax.make_jaxpr(lambda s, u: step(model, s, u, dt))((z, z, z, z), (z, z))
-    return jaxpr_primitives(traced)
-
-
-def jaxpr_primitives(jaxpr: Any) -> dict[str, int]:
-    """``sin``, ``cos``, ``atan`` and ``div`` equations in a closed jaxpr, nested ones included."""
-    counts = {"sin": 0, "cos": 0, "atan": 0, "div": 0}
-
-    def walk(jp: Any) -> None:
-        for eqn in jp.eqns:
-            if eqn.primitive.name in counts:
-                counts[eqn.primitive.name] += 1
-            for param in eqn.params.values():
-                for sub in _subjaxprs(param):
-                    walk(sub)
-
-    walk(jaxpr.jaxpr)
-    return counts
-
-
-def _max_err(a: Any, ref: np.ndarray) -> float:
-    return float(np.max(np.abs(np.asarray(a, dtype=np.float64) - ref)))
-
-
-def box_muller(key: Any, shape: tuple[int, ...], dtype: Any) -> Any:
-    """Standard normals of ``shape`` from uniform pairs (Box-Muller)."""
-    n = math.prod(shape)
-    m = (n + 1) // 2
-    tiny = float(jnp.finfo(dtype).tiny)
-    u = jax.random.uniform(key, (2, m), dtype, minval=tiny, maxval=1.0)
-    r = jnp.sqrt(-2.0 * jnp.log(u[0]))
-    th = (2.0 * math.pi) * u[1]
-    return jnp.concatenate([r * jnp.cos(th), r * jnp.sin(th)])[:n].reshape(shape)
-
-
-def noise_generators(shape: tuple[int, ...], dtype: Any) -> dict[str, tuple[str, Any, Any]]:
-    """Noise variants: name -> (description, jitted ``f(key) -> (H, n_act, K)``, key)."""
-    H, n_act, K = shape
-    threefry = jax.random.key(0, impl="threefry2x32")
-    rbg = jax.random.key(0, impl="rbg")
-    unsafe = jax.random.key(0, impl="unsafe_rbg")
-    bank = jax.random.normal(jax.random.key(1), (H, n_act, 4 * K), dtype)
-
-    def from_bank(k: Any) -> Any:
-        off = jax.random.randint(k, (), 0, 3 * K + 1)
-        return jax.lax.dynamic_slice_in_dim(bank, off, K, axis=2)
-
-    def antithetic(k: Any) -> Any:
-        half = jax.random.normal(k, (H, n_act, (K + 1) // 2), dtype)
-        return jnp.concatenate([half, -half], axis=2)[:, :, :K]
-
-    def normal(k: Any) -> Any:
-        return jax.random.normal(k, shape, dtype)
-
-    def uniform(k: Any) -> Any:
-        return jax.random.uniform(k, shape, dtype)
-
-    def bm(k: Any) -> Any:
-        return box_muller(k, shape, dtype)
-
-    table = {
-        "threefry_normal": ("`jax.random.normal`, threefry (the library now)", normal, threefry),
-        "threefry_uniform": ("`jax.random.uniform`, threefry (no erfinv)", uniform, threefry),
-        "threefry_box_muller": ("Box-Muller from threefry uniforms", bm, threefry),
-        "threefry_antithetic": ("antithetic: K/2 normals and negatives", antithetic, threefry),
-        "rbg_normal": ('`jax.random.normal`, `key(..., impl="rbg")`', normal, rbg),
-        "rbg_box_muller": ("Box-Muller from rbg uniforms", bm, rbg),
-        "unsafe_rbg_normal": ('`jax.random.normal`, `impl="unsafe_rbg"`', normal, unsafe),
-        "bank_offset": ("pre-drawn bank of 4K normals, random offset", from_bank, threefry),
-    }
-    return {name: (desc, jax.jit(fn), key) for name, (desc, fn, key) in table.items()}
-
-
-def transcendentals(
-    n: int, repeats: int, progress: bool = False
-) -> tuple[dict[str, float], dict[str, float]]:
-    """Time sin + cos and arctan on ``n`` float32 elements; return the medians [ms] and the
-    maximum absolute errors against float64 NumPy.
-
-    sin + cos: XLA's, the library's polynomial ``fastmath.sincos`` and NumPy's, on
-    angles uniform in [-pi, pi); arctan: XLA's, this script's ``poly_arctan`` and
-    NumPy's, on ``100 x N(0, 2)`` (the smoothed Coulomb friction's ``atan(100 dq)``).
-    """
-    rng = np.random.default_rng(0)
-    ang = rng.uniform(-math.pi, math.pi, n).astype(np.float32)
-    vel = (100.0 * rng.normal(0.0, 2.0, n)).astype(np.float32)
-    a_j, v_j = jnp.asarray(ang), jnp.asarray(vel)
-    fns = {
-        "jnp_sincos": jax.jit(lambda a: (jnp.sin(a), jnp.cos(a))),
-        "poly_sincos": jax.jit(fastmath.sincos),
-        "jnp_arctan": jax.jit(jnp.arctan),
-        "poly_arctan": jax.jit(poly_arctan),
-    }
-    ms = time_round_robin(
-        {
-            "jnp_sincos": blocking(fns["jnp_sincos"], a_j),
-            "poly_sincos": blocking(fns["poly_sincos"], a_j),
-            "numpy_sincos": lambda: (np.sin(ang), np.cos(ang)),
-            "jnp_arctan": blocking(fns["jnp_arctan"], v_j),
-            "poly_arctan": blocking(fns["poly_arctan"], v_j),
-            "numpy_arctan": lambda: np.arctan(vel),
-        },
-        repeats,
-        progress,
-        "profile: transcendentals",
-    )
-    a64, v64 = ang.astype(np.float64), vel.astype(np.float64)
-    err = {}
-    for name in ("jnp_sincos", "poly_sincos"):
-        s_, c_ = fns[name](a_j)
-        err[name] = max(_max_err(s_, np.sin(a64)), _max_err(c_, np.cos(a64)))
-    for name in ("jnp_arctan", "poly_arctan"):
-        err[name] = _max_err(fns[name](v_j), np.arctan(v64))
-    return ms, err
-
-
-def primitive_counts(planner: Planner, model: Any) -> dict[str, dict[str, int]]:
-    """Primitives of one step of every integrator in the old form (``trig="xla"``,
-    ``coulomb=True``), the planner's integrator with its other options."""
-    integ, options = planner_integrator(planner)
-    fixed = {k: v for k, v in options.items() if k not in integrators.COMMON_OPTIONS}
-    old = {"trig": OLD_FORM["trig"], "coulomb": OLD_FORM["coulomb"]}
-    return {
-        name: count_primitives(
-            integrators.get_component_step(name, **(fixed if name == integ else {}), **old),
-            model,
-            planner.mppi_dt,
-        )
-        for name in integrators.INTEGRATORS
-    }
-
-
 def realistic_inputs(
     ctrl: VIMPPIController, states: np.ndarray, warmup: int
 ) -> tuple[Replay, Any, Any, Any]:
@@ -883,32 +747,29 @@ def profile(
     overrides: Sequence[str] = (),
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Break one call into jitted pieces and try alternatives (see the module docstring)."""
+    """Break one call into jitted pieces of the ``Planner``, timed round-robin."""
     ctrl = make_controller(robot, samples, horizon, integrator, config, overrides)
     replay, x, t, key = realistic_inputs(ctrl, states, warmup)
     planner: Planner = ctrl.planner
     params = ctrl.params
     state = ctrl.state
-    dtype = state.U.dtype
     U0 = state.U
     model = params.model
 
     sample = jax.jit(planner.sample)
     rollout = jax.jit(planner._rollout)
     cost = jax.jit(costs.trajectory_cost)
-    update = jax.jit(weights_update)
+    update = jax.jit(planner.update)
     predict = jax.jit(planner.predict)
     V, dV = sample(params, key, U0)
     xs = rollout(model, x, V)
     S = cost(params.cost, xs, U0, V)
-    lim, mask = model.torque_limit, model.actuation
 
-    # -- 1. pieces of the call ---------------------------------------------------------
     pieces = {
         "sample": blocking(sample, params, key, U0),
         "rollout": blocking(rollout, model, x, V),
         "cost": blocking(cost, params.cost, xs, U0, V),
-        "update": blocking(update, S, dV, U0, params.lam, lim, mask),
+        "update": blocking(update, params, S, dV, U0),
         "predict": blocking(predict, model, x, U0),
         "plan": blocking(planner.plan, params, state, x, t),
         "call": replay.call,
@@ -916,67 +777,6 @@ def profile(
     piece_min: dict[str, float] = {}
     piece_cpu: dict[str, float] = {}
     piece_ms = time_round_robin(pieces, repeats, progress, "profile: pieces", piece_min, piece_cpu)
-
-    # -- 2. rollout forms: the library's options, one at a time ------------------------
-    dt = planner.mppi_dt
-    variants = {
-        name: (desc, compiled(fn, model, x, V))
-        for name, (desc, fn) in rollout_forms(planner, model).items()
-    }
-    ref = [np.asarray(c) for c in xs]
-    rollout_rows: dict[str, dict[str, Any]] = {}
-    for name, (desc, fn) in variants.items():
-        out = [np.asarray(c) for c in fn(model, x, V)]
-        same = not name.startswith("euler")
-        diff = (
-            max(float(np.nanmax(np.abs(a - b))) for a, b in zip(out, ref, strict=True))
-            if same
-            else None
-        )
-        rollout_rows[name] = {"description": desc, "max_abs_diff": diff}
-    rollout_min: dict[str, float] = {}
-    rollout_cpu: dict[str, float] = {}
-    rollout_ms = time_round_robin(
-        {k: blocking(fn, model, x, V) for k, (_, fn) in variants.items()},
-        repeats,
-        progress,
-        "profile: rollouts",
-        rollout_min,
-        rollout_cpu,
-    )
-    for name, ms in rollout_ms.items():
-        rollout_rows[name]["ms"] = ms
-        rollout_rows[name]["min_ms"] = rollout_min[name]
-        rollout_rows[name]["cpu_ms"] = rollout_cpu[name]
-        rollout_rows[name]["cpu_vs_current"] = rollout_cpu[name] / max(rollout_cpu["current"], 1e-9)
-        rollout_rows[name]["vs_current"] = ms / rollout_ms["current"]
-
-    # -- 3. transcendental functions on (H * K,) angles ------------------------------------
-    n = horizon * samples
-    trig_ms, trig_err = transcendentals(n, repeats, progress)
-    counts = primitive_counts(planner, model)
-    configured = configured_form(planner)
-
-    # -- 4. noise generation -------------------------------------------------------------
-    shape = (horizon, len(planner.actuated), samples)
-    gens = noise_generators(shape, dtype)
-    noise_ms = time_round_robin(
-        {name: blocking(fn, k) for name, (_, fn, k) in gens.items()},
-        repeats,
-        progress,
-        "profile: noise",
-    )
-    noise_rows: dict[str, dict[str, Any]] = {}
-    for name, (desc, fn, k) in gens.items():
-        z = np.asarray(fn(k), dtype=np.float64)
-        noise_rows[name] = {
-            "description": desc,
-            "ms": noise_ms[name],
-            "vs_current": noise_ms[name] / noise_ms["threefry_normal"],
-            "share_of_call": noise_ms[name] / piece_ms["call"],
-            "mean": float(z.mean()),
-            "std": float(z.std()),
-        }
 
     parts = ("sample", "rollout", "cost", "update")
     in_graph = sum(piece_ms[p] for p in parts)
@@ -1001,122 +801,8 @@ def profile(
         "breakdown_cpu_ms": breakdown_cpu,
         "pieces_cpu_ms": piece_cpu,
         "rollout_ns_per_sample_step": piece_ms["rollout"] * 1e6 / (samples * horizon),
-        "rollouts": rollout_rows,
-        "transcendentals_ms": trig_ms,
-        "transcendentals_max_error": trig_err,
-        "transcendental_elements": n,
-        "primitives_per_step": counts,
-        "primitives_configured": count_primitives(planner.step, model, dt),
-        "configured": {**configured, "options": planner_integrator(planner)[1]},
-        "noise": noise_rows,
+        "forecast_in_step": planner.forecast,
     }
-
-
-# ---------------------------------------------------------------------------
-# Environment variants (child processes)
-# ---------------------------------------------------------------------------
-
-
-def child_env(changes: dict[str, str]) -> dict[str, str]:
-    """This process's environment with ``changes`` (``XLA_FLAGS`` appended)."""
-    env = dict(os.environ)
-    for k, v in changes.items():
-        if k == "XLA_FLAGS" and env.get(k):
-            env[k] = f"{env[k]} {v}"
-        else:
-            env[k] = v
-    return env
-
-
-def run_child(args: argparse.Namespace, changes: dict[str, str]) -> dict[str, Any]:
-    """One child run of this script (variational + euler at the profile size), parsed."""
-    cmd = [
-        sys.executable,
-        str(Path(__file__).resolve()),
-        "--robot", args.robot,
-        "--samples", str(args.profile_samples),
-        "--horizon", str(args.horizon),
-        "--integrator", args.profile_integrator,
-        "--calls", str(args.env_calls),
-        "--warmup", str(args.warmup),
-        "--start-time", str(args.start_time),
-        "--json", "--no-write", "--no-progress", "--no-profile",
-    ]  # fmt: skip
-    if args.states:
-        cmd += ["--states", args.states]
-    if args.config:
-        cmd += ["--config", args.config]
-    for item in args.override:
-        cmd += ["--override", item]
-    proc = subprocess.run(
-        cmd, env=child_env(changes), capture_output=True, text=True, timeout=900, check=False
-    )
-    lines = proc.stdout.strip().splitlines()
-    if proc.returncode != 0 or not lines:
-        err = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
-        return {"error": err[-1][:300] if err else f"exit status {proc.returncode}"}
-    return json.loads(lines[-1])
-
-
-def env_experiments(args: argparse.Namespace, progress: bool) -> dict[str, Any]:
-    """Each of ``args.env_variants`` in ``args.env_rounds`` alternating rounds of child runs."""
-    names = list(args.env_variants)
-    runs: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
-    bar = tqdm(total=len(names) * args.env_rounds, desc="env variants", disable=not progress)
-    for r in range(args.env_rounds):
-        order = names if r % 2 == 0 else names[::-1]
-        for name in order:
-            runs[name].append(run_child(args, ENV_VARIANTS[name][1]))
-            bar.update(1)
-    bar.close()
-    out: dict[str, Any] = {}
-    integ = args.profile_integrator
-    for name in names:
-        errors = [r["error"] for r in runs[name] if "error" in r]
-        good = [r for r in runs[name] if "rows" in r]
-        entry: dict[str, Any] = {"description": ENV_VARIANTS[name][0], "runs": len(good)}
-        if errors and not good:
-            entry["error"] = errors[0]
-            out[name] = entry
-            continue
-
-        def stat(rows: list[dict[str, Any]], integ_: str, key: str) -> float:
-            return _row(rows, args.profile_samples, integ_)[key]
-
-        med = statistics.median
-        entry.update(
-            main_ms=med(stat(r["rows"], integ, "median_ms") for r in good),
-            main_p10_ms=med(stat(r["rows"], integ, "p10_ms") for r in good),
-            euler_ms=med(stat(r["rows"], BASELINE, "median_ms") for r in good),
-            euler_p10_ms=med(stat(r["rows"], BASELINE, "p10_ms") for r in good),
-            ratio_to_euler=med(stat(r["rows"], integ, "ratio_to_euler") for r in good),
-            main_cpu_ms=med(stat(r["rows"], integ, "cpu_ms") for r in good),
-            euler_cpu_ms=med(stat(r["rows"], BASELINE, "cpu_ms") for r in good),
-            probe_ms=med(r["load_probe"]["median_ms"] for r in good),
-            prng_impl=good[0]["machine"]["prng_impl"],
-            xla_flags=good[0]["machine"]["xla_flags"],
-        )
-        out[name] = entry
-    base = out.get("default", {})
-    for entry in out.values():
-        if "main_ms" in entry and "main_ms" in base:
-            entry["speedup_median"] = base["main_ms"] / entry["main_ms"]
-            entry["speedup_p10"] = base["main_p10_ms"] / entry["main_p10_ms"]
-            entry["euler_speedup_p10"] = base["euler_p10_ms"] / entry["euler_p10_ms"]
-            entry["speedup_cpu"] = base["main_cpu_ms"] / max(entry["main_cpu_ms"], 1e-9)
-    return {
-        "integrator": integ,
-        "samples": args.profile_samples,
-        "horizon": args.horizon,
-        "rounds": args.env_rounds,
-        "calls": args.env_calls,
-        "variants": out,
-    }
-
-
-# ---------------------------------------------------------------------------
-# Markdown
-# ---------------------------------------------------------------------------
 
 
 def _fmt(v: float | None, spec: str = ".2f") -> str:
@@ -1125,32 +811,6 @@ def _fmt(v: float | None, spec: str = ".2f") -> str:
 
 def _yes(met: bool | None) -> str:
     return "not measured" if met is None else ("**met**" if met else "**not met**")
-
-
-def rollout_sentences(roll: dict[str, dict[str, Any]]) -> list[str]:
-    """Which rollout form is fastest (Euler rows left out), and the old form against the
-    configured one, from the profile's ``rollouts`` rows (wall medians)."""
-    cur = roll["current"]
-    best = min((k for k in roll if not k.startswith("euler")), key=lambda k: roll[k]["ms"])
-    if best == "current":
-        lines = [
-            f"Of the rollout forms tried, the configured one ({cur['description']}) is the "
-            f"fastest: {cur['ms']:.2f} ms."
-        ]
-    else:
-        lines = [
-            f"Of the rollout forms tried, {roll[best]['description']} is the fastest: "
-            f"{roll[best]['ms']:.2f} ms vs {cur['ms']:.2f} ms for the configured one "
-            f"({roll[best]['vs_current']:.2f} x)."
-        ]
-    if "old" in roll:
-        old = roll["old"]
-        lines.append(
-            f"The library's rollout before the speed-up takes {old['ms']:.2f} ms "
-            f"({old['vs_current']:.2f} x the configured one; CPU time "
-            f"{old['cpu_vs_current']:.2f} x)."
-        )
-    return lines
 
 
 def limits_text(prof: dict[str, Any]) -> list[str]:
@@ -1173,23 +833,10 @@ def limits_text(prof: dict[str, Any]) -> list[str]:
         f"The rollout costs {prof['rollout_ns_per_sample_step']:.0f} ns per sample and step "
         "(wall median).",
     ]
-    lines += rollout_sentences(prof["rollouts"])
-    tr = prof["transcendentals_ms"]
     lines.append(
-        f"XLA's `sin` + `cos` on {prof['transcendental_elements']} random angles take "
-        f"{tr['jnp_sincos']:.2f} ms, the library's polynomial `fastmath.sincos` "
-        f"{tr['poly_sincos']:.2f} ms, NumPy {tr['numpy_sincos']:.2f} ms; `arctan` (XLA's, "
-        f"the library's) {tr['jnp_arctan']:.2f} ms vs {tr['poly_arctan']:.2f} ms for this "
-        "script's polynomial (not in the library)."
-    )
-    nz = prof["noise"]
-    now = nz["threefry_normal"]
-    cheapest = min(nz, key=lambda k: nz[k]["ms"])
-    lines.append(
-        f"Noise generation (`jax.random.normal`, threefry) is {now['ms']:.2f} ms "
-        f"({100 * now['share_of_call']:.0f} % of the call); the cheapest alternative "
-        f"tried, {nz[cheapest]['description']}, "
-        f"takes {nz[cheapest]['ms']:.2f} ms."
+        "The experiments behind these forms (rollout options, transcendental functions, other "
+        "noise generators, XLA settings) are in `scripts/controller_experiments.py` "
+        "(`results/controller_experiments.md`)."
     )
     return lines
 
@@ -1224,6 +871,28 @@ def _cpu_sentence(parallelism: float | None) -> str:
         "The calls ran on one thread, so the CPU time leaves out only the time the process "
         "waited for a core: it estimates the wall time on an idle machine."
     )
+
+
+def _code(row: dict[str, Any]) -> str:
+    """The code column: current, a variant's name, or the baseline."""
+    if row.get("code") == "baseline":
+        return "baseline"
+    return f"variant `{row['variant']}`" if row.get("variant") else "current"
+
+
+def _baseline_sentence(settings: dict[str, Any]) -> str:
+    """How the baseline and the variants were timed (empty without them)."""
+    parts = []
+    if settings.get("baseline"):
+        parts.append(
+            f"*Baseline* rows are the same controllers of {settings['baseline']}, each in a child "
+            "process (`scripts/benchmark_worker.py`) taking its turn in the same rotation, one "
+            "call per turn; *speed-up vs baseline* is the median over the rounds of the paired "
+            "ratio baseline / current (IQR beside it), *CPU speed-up* the same for CPU times."
+        )
+    for name, items in (settings.get("variants") or {}).items():
+        parts.append(f"Variant `{name}`: the current code with `{' '.join(items)}`.")
+    return " ".join(parts)
 
 
 def write_markdown(path: Path, result: dict[str, Any]) -> None:
@@ -1263,11 +932,13 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         + _cpu_sentence(cpu_parallelism(result["rows"]))
         + " The ratio to `euler` (same sample count) is the "
         "median over the rounds of the paired ratio, robust to the load drifting, with its "
-        "interquartile range; *CPU ratio* the same for CPU times.",
+        "interquartile range; *CPU ratio* the same for CPU times. ",
+        +_baseline_sentence(s),
         "",
-        "| samples | horizon | integrator | median [ms] | p99 [ms] | Hz | p10 [ms] | CPU [ms] "
-        "| Hz (CPU) | ratio to euler | ratio IQR | CPU ratio | compile [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| samples | horizon | integrator | code | median [ms] | p99 [ms] | Hz | p10 [ms] "
+        "| CPU [ms] | Hz (CPU) | ratio to euler | ratio IQR | CPU ratio | speed-up vs baseline "
+        "| speed-up IQR | CPU speed-up | compile [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in result["rows"]:
         iqr = (
@@ -1275,17 +946,23 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
             if r.get("ratio_to_euler") is not None
             else "-"
         )
+        sp_iqr = (
+            f"{r['speedup_p25']:.2f} - {r['speedup_p75']:.2f}"
+            if r.get("speedup_vs_baseline") is not None
+            else "-"
+        )
         L.append(
-            f"| {r['samples']} | {r['horizon']} | `{r['integrator']}` | {r['median_ms']:.2f} | "
-            f"{r['p99_ms']:.2f} | {r['hz']:.1f} | {r['p10_ms']:.2f} | {r['cpu_ms']:.2f} | "
-            f"{r['cpu_hz']:.1f} | {_fmt(r.get('ratio_to_euler'))} | {iqr} | "
-            f"{_fmt(r.get('cpu_ratio_to_euler'))} | {r['compile_s']:.1f} |"
+            f"| {r['samples']} | {r['horizon']} | `{r['integrator']}` | {_code(r)} | "
+            f"{r['median_ms']:.2f} | {r['p99_ms']:.2f} | {r['hz']:.1f} | {r['p10_ms']:.2f} | "
+            f"{r['cpu_ms']:.2f} | {r['cpu_hz']:.1f} | {_fmt(r.get('ratio_to_euler'))} | {iqr} | "
+            f"{_fmt(r.get('cpu_ratio_to_euler'))} | {_fmt(r.get('speedup_vs_baseline'))} | "
+            f"{sp_iqr} | {_fmt(r.get('cpu_speedup_vs_baseline'))} | {r['compile_s']:.1f} |"
         )
     bad = [r for r in result["rows"] if r["detections"] or r["invalid_plans"]]
     if bad:
         L += ["", "Note: some controllers detected disturbances or rejected plans during the run:"]
         L += [
-            f"- {r['samples']} `{r['integrator']}`: {r['detections']} detections, "
+            f"- {r['samples']} `{r['integrator']}` ({_code(r)}): {r['detections']} detections, "
             f"{r['invalid_plans']} invalid plans"
             for r in bad
         ]
@@ -1317,9 +994,6 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
     prof = result.get("profile")
     if prof:
         L += _profile_markdown(prof)
-    env = result.get("env")
-    if env:
-        L += _env_markdown(env)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(L) + "\n")
 
@@ -1328,10 +1002,10 @@ def _profile_markdown(prof: dict[str, Any]) -> list[str]:
     b = prof["breakdown_ms"]
     call = prof["pieces_ms"]["call"]
     desc = {
-        "sample": "noise sampling: `planner.sample` (normals, scatter, clip)",
+        "sample": "noise sampling: `planner.sample` (normals, clip)",
         "rollout": "rollout: `planner._rollout` under `jax.jit`",
         "cost": "cost: `costs.trajectory_cost`",
-        "update": "weighting and update (softmax, weighted noise, clip)",
+        "update": "weighting and update: `planner.update` (softmax, weighted noise, clip)",
         "rest_of_step": "rest of the jitted step: `planner.plan` minus the four pieces "
         "(shift, detector, warm-start branch, predicted trajectory, diagnostics; "
         "negative where fusion across the pieces saves time)",
@@ -1369,115 +1043,6 @@ def _profile_markdown(prof: dict[str, Any]) -> list[str]:
         "",
     ]
     L += [f"- {line}" for line in limits_text(prof)]
-    L += [
-        "",
-        "### Rollout forms: the library's options, one at a time (same inputs)",
-        "",
-        "Each form but the first is `make_rollout(integrators.get_component_step(integrator, "
-        "trig=..., coulomb=..., **the config's other options), dt, unroll=...)`: `trig` "
-        '`"xla"` (XLA\'s `sin`/`cos`) or `"poly"` (`fastmath`\'s branch-free polynomials), '
-        "`coulomb=False` leaves the Coulomb friction's `atan` terms out at trace time (exact "
-        "when the model's cf1 = cf2 = 0), `unroll` is `lax.scan`'s unroll factor (the horizon: "
-        "no loop). *Current* is the configured `Planner._rollout`; the old form is the library "
-        "before the speed-up, and each row after it named *the old form with only* changes "
-        "one option of it (`coulomb=False` only where the model has no Coulomb friction). The "
-        "difference is the largest over all states of the horizon (float32; `sin`/`cos` "
-        "differ at rounding level, which the dynamics amplify along the horizon); Euler rows "
-        "are another integrator and have none.",
-        "",
-        "| rollout | median [ms] | min [ms] | CPU [ms] | vs current (medians) "
-        "| vs current (CPU) | max abs difference to current |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for row in prof["rollouts"].values():
-        L.append(
-            f"| {row['description']} | {row['ms']:.3f} | {row['min_ms']:.3f} | "
-            f"{row['cpu_ms']:.3f} | {row['vs_current']:.2f} | {row['cpu_vs_current']:.2f} | "
-            f"{_fmt(row['max_abs_diff'], '.1e')} |"
-        )
-    tr, te = prof["transcendentals_ms"], prof["transcendentals_max_error"]
-    L += [
-        "",
-        f"### Transcendental functions ({prof['transcendental_elements']} float32 elements)",
-        "",
-        "Angles uniform in [-pi, pi), `arctan` arguments 100 x N(0, 2) (the smoothed Coulomb "
-        "friction's `atan(100 dq)`); random order, as the samples are.",
-        "",
-        "| function | ms | max abs error (vs float64 NumPy) |",
-        "|---|---|---|",
-        f'| `jnp.sin` + `jnp.cos` (XLA; `trig="xla"`) | {tr["jnp_sincos"]:.3f} '
-        f"| {te['jnp_sincos']:.1e} |",
-        f"| `fastmath.sincos` (the library's branch-free polynomial sin + cos; "
-        f'`trig="poly"`) | {tr["poly_sincos"]:.3f} | {te["poly_sincos"]:.1e} |',
-        f"| `np.sin` + `np.cos` | {tr['numpy_sincos']:.3f} | - |",
-        f"| `jnp.arctan` (XLA; the library's, traced only with `coulomb=True`) "
-        f"| {tr['jnp_arctan']:.3f} | {te['jnp_arctan']:.1e} |",
-        f"| `poly_arctan`: branch-free polynomial arctan (this script only, not in the library) "
-        f"| {tr['poly_arctan']:.3f} | {te['poly_arctan']:.1e} |",
-        f"| `np.arctan` | {tr['numpy_arctan']:.3f} | - |",
-        "",
-        "Primitives in one traced integrator step (per sample; before XLA's CSE, which may merge "
-        'or duplicate some across fusions), in the old form (`trig="xla"`, `coulomb=True`) '
-        "and, last, the profiled integrator as configured (the polynomial `sin`/`cos` are "
-        "multiplications and additions, so they count no `sin`/`cos`):",
-        "",
-        "| integrator | sin | cos | atan | div |",
-        "|---|---|---|---|---|",
-    ]
-    for name, c in prof["primitives_per_step"].items():
-        L.append(f"| `{name}` | {c['sin']} | {c['cos']} | {c['atan']} | {c['div']} |")
-    c, conf = prof["primitives_configured"], prof["configured"]
-    opts = form_text(conf["trig"], conf["coulomb"], conf["unroll"])
-    L.append(
-        f"| `{prof['integrator']}` as configured ({opts}) "
-        f"| {c['sin']} | {c['cos']} | {c['atan']} | {c['div']} |"
-    )
-    L += [
-        "",
-        f"### Noise generation ({prof['horizon']} x n_actuated x {prof['samples']} normals)",
-        "",
-        "| generator | ms | vs current | share of the call | mean | std |",
-        "|---|---|---|---|---|---|",
-    ]
-    for row in prof["noise"].values():
-        L.append(
-            f"| {row['description']} | {row['ms']:.3f} | {row['vs_current']:.2f} | "
-            f"{100 * row['share_of_call']:.0f} % | {row['mean']:+.3f} | {row['std']:.3f} |"
-        )
-    return L
-
-
-def _env_markdown(env: dict[str, Any]) -> list[str]:
-    integ = env["integrator"]
-    L = [
-        "",
-        f"### XLA and JAX settings (child processes, {env['samples']} x {env['horizon']})",
-        "",
-        f"Each setting runs this script in a child process (`--no-profile`: `{integ}` and "
-        f"`euler` alternating call by call, {env['calls']} timed calls each), "
-        f"{env['rounds']} times in alternating order; medians over those runs. Child processes "
-        "run at different times and the load changes between them, so the wall-time speed-ups "
-        "compare the p10 latency (the calls least disturbed by other work) and the median "
-        "with `default` and carry the load's noise; the CPU-time speed-up is steadier but "
-        "cannot show a gain from more threads (it counts all of them); the ratio to `euler` is "
-        "paired within each child.",
-        "",
-        f"| setting | `{integ}` median [ms] | `{integ}` p10 [ms] | `{integ}` CPU [ms] "
-        f"| `euler` p10 [ms] | `euler` CPU [ms] | ratio to euler | speed-up `{integ}` (p10) "
-        "| speed-up (median) | speed-up (CPU) | load probe [ms] | runs |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for entry in env["variants"].values():
-        if "error" in entry:
-            L.append(f"| {entry['description']} | failed: `{entry['error']}` |||||||||| 0 |")
-            continue
-        L.append(
-            f"| {entry['description']} | {entry['main_ms']:.2f} | {entry['main_p10_ms']:.2f} | "
-            f"{entry['main_cpu_ms']:.2f} | {entry['euler_p10_ms']:.2f} | "
-            f"{entry['euler_cpu_ms']:.2f} | {entry['ratio_to_euler']:.2f} | "
-            f"{_fmt(entry.get('speedup_p10'))} | {_fmt(entry.get('speedup_median'))} | "
-            f"{_fmt(entry.get('speedup_cpu'))} | {entry['probe_ms']:.2f} | {entry['runs']} |"
-        )
     return L
 
 
@@ -1523,12 +1088,20 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--profile-samples", type=int, default=None, help="default: first K")
     parser.add_argument("--profile-integrator", default="variational")
     parser.add_argument("--repeats", type=int, default=40, help="profile repeats per piece")
-    parser.add_argument("--no-env", action="store_true", help="skip the child-process settings")
     parser.add_argument(
-        "--env-variants", nargs="+", default=list(ENV_VARIANTS), choices=list(ENV_VARIANTS)
+        "--baseline",
+        default=None,
+        metavar="REV_OR_PATH",
+        help="also time this code (a git revision of this repository, or a checkout's path) in "
+        "child processes, interleaved call by call",
     )
-    parser.add_argument("--env-rounds", type=int, default=3, help="child runs per setting")
-    parser.add_argument("--env-calls", type=int, default=60, help="timed calls per child")
+    parser.add_argument(
+        "--variant",
+        action="append",
+        default=[],
+        metavar="NAME=KEY=VALUE[,KEY=VALUE]",
+        help="extra rows of the current code with these overrides (repeatable)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
     parser.add_argument("--out", default=DEFAULT_OUT, help="Markdown summary")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --out")
@@ -1537,7 +1110,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.rounds is None:
         args.rounds = args.calls
-    for name in ("calls", "warmup", "rounds", "repeats", "env_rounds", "env_calls", "horizon"):
+    for name in ("calls", "warmup", "rounds", "repeats", "horizon"):
         value = getattr(args, name)
         if value < (0 if name == "warmup" else 1):
             parser.error(f"--{name.replace('_', '-')} must be positive, got {value}")
@@ -1555,6 +1128,10 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     if args.profile_samples is None:
         args.profile_samples = args.samples[0]
     args.do_profile = (args.all or args.profile) and not args.no_profile
+    try:
+        args.variants = parse_variants(args.variant)
+    except ValueError as err:
+        parser.error(str(err))
     if not args.no_write and Path(args.out).exists() and not args.force:
         parser.error(
             f"{args.out} exists: pass --force to overwrite it, --out PATH to write elsewhere, "
@@ -1579,20 +1156,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     info = machine()
     states, source = load_states(args.robot, args.states, args.start_time)
     configs = grid(args)
-    rows, probe = measure(
-        configs,
-        robot=args.robot,
-        horizon=args.horizon,
-        states=states,
-        calls=args.calls,
-        warmup=args.warmup,
-        rounds=args.rounds,
-        config=args.config,
-        overrides=args.override,
-        progress=progress,
-    )
+    with baseline_checkout(args.baseline) as base:
+        rows, probe = measure(
+            configs,
+            baseline=base,
+            variants=args.variants,
+            robot=args.robot,
+            horizon=args.horizon,
+            states=states,
+            calls=args.calls,
+            warmup=args.warmup,
+            rounds=args.rounds,
+            config=args.config,
+            overrides=args.override,
+            progress=progress,
+        )
     prof = None
-    env = None
     if args.do_profile:
         prof = profile(
             robot=args.robot,
@@ -1606,8 +1185,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             overrides=args.override,
             progress=progress,
         )
-        if not args.no_env:
-            env = env_experiments(args, progress)
     per_round = max(1, math.ceil(args.calls / args.rounds))
     primary = _row(rows, args.samples[0], args.integrator[0]) or rows[0]
     result: dict[str, Any] = {
@@ -1633,11 +1210,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             "call_dt": CALL_DT,
             "overrides": list(args.override),
             "config": args.config,
+            "baseline": describe_baseline(args.baseline),
+            "variants": {k: list(v) for k, v in args.variants.items()},
         },
         "targets": targets(rows),
         "upstream_references": [dict(r) for r in UPSTREAM_REFERENCES],
         "profile": prof,
-        "env": env,
     }
     if not args.no_write:
         write_markdown(Path(args.out), result)
@@ -1646,9 +1224,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         for r in rows:
             print(
-                f"{r['samples']:>6} x {r['horizon']:<3} {r['integrator']:<13} "
+                f"{r['samples']:>6} x {r['horizon']:<3} {r['integrator']:<13} {_code(r):<18} "
                 f"median {r['median_ms']:8.2f} ms  p99 {r['p99_ms']:8.2f} ms  "
-                f"{r['hz']:7.1f} Hz  ratio {_fmt(r.get('ratio_to_euler'))}"
+                f"{r['hz']:7.1f} Hz  ratio {_fmt(r.get('ratio_to_euler'))}  "
+                f"speed-up vs baseline {_fmt(r.get('speedup_vs_baseline'))}"
             )
         for t in result["targets"]:
             print(f"target {t['target']}: {t['measured'] or '-'} ({_yes(t['met'])})")

@@ -12,7 +12,6 @@ import math
 from pathlib import Path
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 from conftest import load_script, shared_file
@@ -51,6 +50,7 @@ def test_json_shape(run: tuple[dict, Path]) -> None:
     assert result["machine"]["cores"] >= 1 and result["machine"]["cpu"]
     rows = result["rows"]
     assert [(r["samples"], r["integrator"]) for r in rows] == [(64, "euler"), (64, "variational")]
+    assert all(r["code"] == "current" and r["variant"] is None for r in rows)
     for r in rows:
         assert r["horizon"] == 5 and r["calls"] == 6
         assert 0 < r["min_ms"] <= r["p10_ms"] <= r["median_ms"] <= r["p99_ms"] <= r["max_ms"]
@@ -66,7 +66,8 @@ def test_json_shape(run: tuple[dict, Path]) -> None:
     assert result["median_ms"] == rows[1]["median_ms"]
     # 64 x 5 is none of the target sizes
     assert all(t["met"] is None for t in result["targets"])
-    assert result["profile"] is None and result["env"] is None
+    assert result["profile"] is None and "env" not in result
+    assert result["settings"]["baseline"] is None
     assert [r["ms"] for r in result["upstream_references"]] == [91.0, 51.5, 13.8]
     assert result["settings"]["calls"] == 6 and result["settings"]["per_round"] == 3
 
@@ -125,7 +126,7 @@ def test_cpu_time_is_an_idle_estimate_only_on_one_thread() -> None:
     two = {**_row(4096, "variational", 6.0, 1.0), "cpu_ms": 10.5, "cpu_hz": 1000 / 10.5}
     assert bench.cpu_parallelism([one]) == pytest.approx(1.05)
     assert bench.cpu_parallelism([two]) == pytest.approx(1.75)
-    rate = ">= 150 Hz at 4096 x 20, variational rollouts"
+    rate = ">= 600 Hz at 4096 x 20, variational rollouts"
     assert {t["target"]: t.get("idle_estimate") for t in bench.targets([one])}[rate] == "158.7 Hz"
     assert {t["target"]: t.get("idle_estimate") for t in bench.targets([two])}[rate] is None
     assert "more than one thread" in bench._cpu_sentence(1.75)
@@ -139,20 +140,28 @@ def test_cpu_time_is_an_idle_estimate_only_on_one_thread() -> None:
 def test_targets() -> None:
     rows = [
         _row(4096, "euler", 5.0, 1.0),
-        {**_row(4096, "variational", 6.0, 1.2), "cpu_hz": 120.0, "cpu_ratio_to_euler": 1.6},
+        {**_row(4096, "variational", 1.5, 1.2), "cpu_hz": 120.0, "cpu_ratio_to_euler": 1.6},
         _row(1024, "euler", 1.0, 1.0),
-        _row(1024, "variational", 2.5, 2.5),
+        {
+            **_row(1024, "variational", 2.5, 2.5),
+            "speedup_vs_baseline": 2.1,
+            "cpu_speedup_vs_baseline": 1.9,
+        },
+        {**_row(1024, "variational", 5.0, None), "code": "baseline"},
     ]
     found = bench.targets(rows)
     result = {t["target"]: t["met"] for t in found}
     idle = {t["target"]: t.get("idle_met") for t in found}
-    assert idle[">= 150 Hz at 4096 x 20, variational rollouts"] is False
+    assert idle[">= 600 Hz at 4096 x 20, variational rollouts"] is False
     assert idle["variational <= 1.5 x euler at 4096 x 20"] is False
-    assert idle[">= 500 Hz at 1024 x 20, variational rollouts"] is None
-    assert result[">= 150 Hz at 4096 x 20, variational rollouts"] is True  # 166.7 Hz
-    assert result[">= 500 Hz at 1024 x 20, variational rollouts"] is False  # 400 Hz
+    assert idle[">= 1500 Hz at 1024 x 20, variational rollouts"] is None
+    assert result[">= 600 Hz at 4096 x 20, variational rollouts"] is False  # 166.7 Hz
+    assert result[">= 1500 Hz at 1024 x 20, variational rollouts"] is False  # 400 Hz
     assert result["variational <= 1.5 x euler at 4096 x 20"] is True
     assert result["variational <= 1.5 x euler at 1024 x 20"] is False
+    assert result[">= 2 x the baseline at 1024 x 20, variational"] is True
+    assert idle[">= 2 x the baseline at 1024 x 20, variational"] is False
+    assert ">= 2 x the baseline at 4096 x 20, variational" not in result  # no baseline row
     # upstream's latency is a stored number from other machines: no target, no ratio
     assert not any("upstream" in t["target"] for t in found)
 
@@ -178,179 +187,65 @@ def test_states(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
         bench.load_states("pendubot", str(tmp_path / "missing.csv"), 0.0)
 
 
-def test_make_rollout_chunks_match_planner() -> None:
-    ctrl = bench.build_vimppi("pendubot", "vimppi", overrides=["samples=8", "horizon=3"])
-    planner, model = ctrl.planner, ctrl.params.model
-    x = jnp.asarray([0.3, -0.2, 1.0, 0.5], jnp.float32)
-    V = (
-        jax.random.normal(jax.random.key(0), (3, 2, 8), jnp.float32)
-        * model.actuation[None, :, None]
-    )
-    ref = planner._rollout(model, x, V)
-    rollout = bench.make_rollout(planner.step, planner.mppi_dt, unroll=planner.unroll, chunk=4)
-    for a, b in zip(jax.jit(rollout)(model, x, V), ref, strict=True):
-        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-5)
-    with pytest.raises(ValueError, match="multiple"):
-        bench.make_rollout(planner.step, planner.mppi_dt, chunk=3)(model, x, V)
+def test_variants_parse_and_bad_ones_say_how():
+    assert bench.parse_variants(["k5=noise_knots=5,noise_interpolation=cubic"]) == {
+        "k5": ("noise_knots=5", "noise_interpolation=cubic")
+    }
+    for bad in ("k5", "k5=", "=noise_knots=5", "k5=noise_knots"):
+        with pytest.raises(ValueError, match="NAME=KEY=VALUE"):
+            bench.parse_variants([bad])
+    with pytest.raises(SystemExit):
+        bench.parse_args(["--variant", "oops", "--no-write"])
 
 
-@pytest.fixture(scope="module")
-def realistic() -> tuple:
-    """A 64 x 20 variational controller after a few replayed calls, and its next samples."""
-    ctrl = bench.make_controller("pendubot", 64, 20, "variational")
-    states, _ = bench.load_states("pendubot", None, 1.0)
-    _, x, _, key = bench.realistic_inputs(ctrl, states, 3)
-    V, _ = ctrl.planner.sample(ctrl.params, key, ctrl.state.U)
-    return ctrl, x, V
-
-
-def test_configured_form_is_read_from_the_planner(realistic: tuple) -> None:
-    ctrl, _, _ = realistic
-    planner = ctrl.planner
-    name, options = bench.planner_integrator(planner)
-    assert name == "variational"
-    # the controller adds coulomb (False: the competition model has cf1 = cf2 = 0)
-    assert options == {**ctrl.config.mppi.integrator_options(), "coulomb": False}
-    assert bench.configured_form(planner) == {"trig": "poly", "coulomb": False, "unroll": 20}
-
-
-def test_rollout_forms_on_realistic_inputs(realistic: tuple) -> None:
-    ctrl, x, V = realistic
-    planner, model = ctrl.planner, ctrl.params.model
-    forms = bench.rollout_forms(planner, model)
-    # 64 samples: no chunk rows
-    assert list(forms) == [
-        "current", "old", "old_poly", "old_no_coulomb", "old_unrolled", "euler_old",
-        "euler_current",
+def test_baseline_and_variant_rows(tmp_path: Path) -> None:
+    """A baseline checkout (here this one, copied by path) in a child process, and a variant."""
+    out = tmp_path / "b.md"
+    result = _run(
+        [*TINY, "--baseline", str(SCRIPT.parents[1]), "--variant", "k3=noise_knots=3", "--out",
+         str(out)]
+    )  # fmt: skip
+    rows = result["rows"]
+    assert [(r["integrator"], r["code"], r["variant"]) for r in rows] == [
+        ("euler", "current", None), ("euler", "current", "k3"), ("euler", "baseline", None),
+        ("variational", "current", None), ("variational", "current", "k3"),
+        ("variational", "baseline", None),
     ]  # fmt: skip
-    assert forms["current"][1] == planner._rollout
-    assert '`trig="poly"`, `coulomb=False`, `unroll=20`' in forms["current"][0]
-    assert "the library before the speed-up" in forms["old"][0]
-    assert '`trig="xla"`, `coulomb=True`, `unroll=1`' in forms["old"][0]
-    assert all("explicit Euler" in forms[k][0] for k in ("euler_old", "euler_current"))
-
-    # what the forms trace: XLA sin/cos and the Coulomb atan only where the options say so
-    def prims(fn) -> dict:
-        return bench.jaxpr_primitives(jax.make_jaxpr(fn)(model, x, V))
-
-    old, current = prims(forms["old"][1]), prims(forms["current"][1])
-    poly, no_coulomb = prims(forms["old_poly"][1]), prims(forms["old_no_coulomb"][1])
-    assert old["sin"] > 0 and old["cos"] > 0 and old["atan"] > 0
-    assert current["sin"] == current["cos"] == current["atan"] == 0
-    assert poly["sin"] == poly["cos"] == 0 and poly["atan"] == old["atan"]
-    assert no_coulomb["atan"] == 0 and no_coulomb["sin"] == old["sin"]
-
-    # "current" is planner._rollout itself: its jitted form is the reference
-    ref = [np.asarray(c) for c in planner.rollout(model, x, V)]
-    out = {
-        k: [np.asarray(c) for c in jax.jit(fn)(model, x, V)]
-        for k, (_, fn) in forms.items()
-        if k != "current"
-    }
-    assert all(np.all(np.isfinite(c)) for c in ref)
-    for name in ("old", "old_poly", "old_no_coulomb", "old_unrolled"):
-        for a, b in zip(out[name], ref, strict=True):
-            # 20 float32 steps, XLA vs polynomial sin/cos: rounding-level differences grown
-            np.testing.assert_allclose(a, b, rtol=0, atol=1e-3, err_msg=name)
-    # dropping the Coulomb term is exact on this model (unrolling is not bit-exact: XLA
-    # fuses, and so rounds, the unrolled steps differently)
-    for a, b in zip(out["old_no_coulomb"], out["old"], strict=True):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-5)
-    for a, b in zip(out["euler_old"], out["euler_current"], strict=True):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-3)
-    # Euler really is another integrator
-    assert max(np.max(np.abs(a - b)) for a, b in zip(out["euler_current"], ref, strict=True)) > 0
+    for r in rows:
+        assert r["calls"] == 6 and r["detections"] == 0 and r["invalid_plans"] == 0
+        assert r["median_ms"] > 0 and r["compile_s"] > 0
+        if r["code"] == "current" and r["variant"] is None:
+            assert r["speedup_vs_baseline"] > 0 and r["cpu_speedup_vs_baseline"] > 0
+            assert r["speedup_p25"] <= r["speedup_vs_baseline"] <= r["speedup_p75"]
+        else:
+            assert "speedup_vs_baseline" not in r
+    # the variant's ratio is to the variant's own euler row
+    assert rows[4]["ratio_to_euler"] > 0
+    assert result["settings"]["variants"] == {"k3": ["noise_knots=3"]}
+    text = out.read_text()
+    assert "| baseline |" in text and "variant `k3`" in text and "speed-up vs baseline" in text
 
 
-def test_rollout_sentences_name_the_fastest_form() -> None:
-    def row(desc: str, ms: float) -> dict:
-        return {"description": desc, "ms": ms, "vs_current": ms / 2.0, "cpu_vs_current": ms / 2.0}
-
-    roll = {
-        "current": row("configured", 2.0),
-        "old": row("old form", 5.0),
-        "chunk_512": row("chunks", 2.5),
-        "euler_current": row("euler", 1.0),  # faster, but another integrator: left out
-    }
-    lines = bench.rollout_sentences(roll)
-    assert "the configured one (configured) is the fastest: 2.00 ms" in lines[0]
-    assert "before the speed-up takes 5.00 ms (2.50 x the configured one" in lines[1]
-    roll["chunk_512"] = row("chunks", 1.5)
-    lines = bench.rollout_sentences(roll)
-    assert "chunks is the fastest: 1.50 ms vs 2.00 ms for the configured one (0.75 x)" in lines[0]
-
-
-def test_transcendentals() -> None:
-    ms, err = bench.transcendentals(2000, repeats=1)
-    assert set(ms) == {
-        "jnp_sincos", "poly_sincos", "numpy_sincos", "jnp_arctan", "poly_arctan", "numpy_arctan",
-    }  # fmt: skip
-    assert all(v > 0 for v in ms.values())
-    # float32 against float64 NumPy: the library's sincos and this script's arctan
-    assert err["poly_sincos"] < 1e-6 and err["jnp_sincos"] < 1e-6
-    assert err["poly_arctan"] < 1e-5 and err["jnp_arctan"] < 1e-5
-
-
-def test_poly_arctan() -> None:
-    x = np.random.default_rng(0).uniform(-40.0, 40.0, 5000)
-    y = np.concatenate([100.0 * x, x / 40.0, [0.0, 1.0, -1.0, 1e-30, -1e30]]).astype(np.float32)
-    got = np.asarray(bench.poly_arctan(jnp.asarray(y)))
-    np.testing.assert_allclose(got, np.arctan(y.astype(np.float64)), rtol=0, atol=1e-5)
-    assert got.dtype == np.float32
-
-
-def test_primitive_counts_old_form(realistic: tuple) -> None:
-    ctrl, _, _ = realistic
-    counts = bench.primitive_counts(ctrl.planner, ctrl.params.model)
-    assert set(counts) == set(bench.integrators.INTEGRATORS)
-    for name, c in counts.items():  # every step uses XLA sin/cos and the Coulomb atan
-        assert c["sin"] > 0 and c["cos"] > 0 and c["atan"] > 0, name
-    configured = bench.count_primitives(ctrl.planner.step, ctrl.params.model, 0.02)
-    assert configured["sin"] == configured["cos"] == configured["atan"] == 0
-
-
-def test_noise_generators() -> None:
-    key = jax.random.key(3)
-    z = np.asarray(bench.box_muller(key, (5, 1, 4001), jnp.float32))
-    assert z.shape == (5, 1, 4001)
-    assert abs(z.mean()) < 0.05 and abs(z.std() - 1.0) < 0.05
-    gens = bench.noise_generators((4, 1, 1000), jnp.float32)
-    assert "threefry_normal" in gens
-    for name in ("rbg_normal", "threefry_box_muller", "threefry_antithetic", "bank_offset"):
-        _, fn, k = gens[name]
-        out = np.asarray(fn(k))
-        assert out.shape == (4, 1, 1000), name
-        assert abs(out.mean()) < 0.1 and abs(out.std() - 1.0) < 0.08, name
-    anti = np.asarray(gens["threefry_antithetic"][1](gens["threefry_antithetic"][2]))
-    np.testing.assert_allclose(anti[..., :500], -anti[..., 500:])
-
-
-def test_count_primitives_walks_nested_jaxprs() -> None:
-    @jax.jit
-    def inner(a):
-        return jnp.sin(a) / jnp.cos(a)
-
-    def step(model, s, u, dt):
-        return inner(s[0]), jnp.arctan(s[1]), jnp.sin(s[2]), s[3] / dt
-
-    assert bench.count_primitives(step, None, 0.1) == {"sin": 2, "cos": 1, "atan": 1, "div": 2}
+def test_baseline_must_be_a_folder_or_revision(tmp_path: Path) -> None:
+    with (
+        pytest.raises(SystemExit, match="neither a folder nor a git revision"),
+        bench.baseline_checkout("no-such-revision-xyz"),
+    ):
+        pass
+    with (
+        pytest.raises(SystemExit, match="no vimppi_controller"),
+        bench.baseline_checkout(str(tmp_path)),
+    ):
+        pass
 
 
 @pytest.mark.slow
-def test_profile_and_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(bench.ENV_VARIANTS, "bad", ("bad flag", {"XLA_FLAGS": "--xla_no_such=1"}))
+def test_profile(tmp_path: Path) -> None:
     out = tmp_path / "b.md"
-    argv = [*TINY, "--profile", "--repeats", "2", "--env-variants", "default", "bad"]
-    result = _run([*argv, "--env-rounds", "1", "--env-calls", "4", "--out", str(out)])
+    result = _run([*TINY, "--profile", "--repeats", "2", "--out", str(out)])
     prof = result["profile"]
     assert set(prof["breakdown_ms"]) == {
         "sample", "rollout", "cost", "update", "rest_of_step", "python_dispatch",
     }  # fmt: skip
     assert sum(prof["breakdown_ms"].values()) == pytest.approx(prof["pieces_ms"]["call"])
-    assert prof["rollouts"]["current"]["max_abs_diff"] == 0.0
-    assert "threefry_normal" in prof["noise"]
-    env = result["env"]["variants"]
-    assert env["default"]["runs"] == 1 and env["default"]["speedup_p10"] == 1.0
-    assert "error" in env["bad"]
-    text = out.read_text()
-    assert "## Profile" in text and "### Noise generation" in text and "failed" in text
+    assert "## Profile" in out.read_text()
