@@ -932,8 +932,11 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         + _cpu_sentence(cpu_parallelism(result["rows"]))
         + " The ratio to `euler` (same sample count) is the "
         "median over the rounds of the paired ratio, robust to the load drifting, with its "
-        "interquartile range; *CPU ratio* the same for CPU times. ",
-        +_baseline_sentence(s),
+        "interquartile range; *CPU ratio* the same for CPU times. "
+        + _baseline_sentence(s)
+        + " *compile* is `init()`'s time; the controllers use JAX's persistent compilation "
+        "cache (`vimppi_controller/compile_cache.py`), so a step compiled by an earlier "
+        "process loads in a fraction of it.",
         "",
         "| samples | horizon | integrator | code | median [ms] | p99 [ms] | Hz | p10 [ms] "
         "| CPU [ms] | Hz (CPU) | ratio to euler | ratio IQR | CPU ratio | speed-up vs baseline "
@@ -1068,6 +1071,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         help="integrator names (default variational; --all: every one); euler is always added",
     )
     parser.add_argument("--all", action="store_true", help="the full grid, with --profile")
+    parser.add_argument(
+        "--no-euler", action="store_true", help="no euler rows (and no ratio to euler)"
+    )
     parser.add_argument("--calls", type=int, default=200, help="timed calls per controller")
     parser.add_argument("--warmup", type=int, default=20, help="untimed calls after init()")
     parser.add_argument(
@@ -1141,8 +1147,10 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 
 
 def grid(args: argparse.Namespace) -> list[tuple[int, str]]:
-    """``(samples, integrator)`` pairs to measure: euler first at each K, then the rest."""
-    names = [BASELINE] + [n for n in dict.fromkeys(args.integrator) if n != BASELINE]
+    """``(samples, integrator)`` pairs to measure: euler first at each K (unless
+    ``--no-euler``), then the rest."""
+    names = [] if args.no_euler else [BASELINE]
+    names += [n for n in dict.fromkeys(args.integrator) if n != BASELINE or args.no_euler]
     return [(k, n) for k in dict.fromkeys(args.samples) for n in names]
 
 
@@ -1217,11 +1225,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "upstream_references": [dict(r) for r in UPSTREAM_REFERENCES],
         "profile": prof,
     }
+    if args.json:
+        print(json.dumps(result), flush=True)
     if not args.no_write:
         write_markdown(Path(args.out), result)
-    if args.json:
-        print(json.dumps(result))
-    else:
+    if not args.json:
         for r in rows:
             print(
                 f"{r['samples']:>6} x {r['horizon']:<3} {r['integrator']:<13} {_code(r):<18} "

@@ -71,12 +71,18 @@ def test_a_second_process_loads_the_step_from_the_cache(tmp_path):
     cache = tmp_path / "cache"
     first = _python(BUILD, **{compile_cache.ENV_VAR: str(cache)})
     assert first == {"dir": str(cache), "cache": str(cache)}
-    entries = sorted(p.name for p in cache.iterdir())
-    assert entries, "the first process wrote no cache entries"
+
+    def plans() -> set[str]:
+        return {p.name for p in cache.iterdir() if p.name.startswith("jit__plan-")}
+
+    entries = {p.name for p in cache.iterdir()}
+    assert plans(), "the first process wrote no entry for the control step"
     second = _python(BUILD, **{compile_cache.ENV_VAR: str(cache)})
     assert second == first
-    # the same code and settings: every executable came from the cache, none was added
-    assert sorted(p.name for p in cache.iterdir()) == entries
+    # the same code and settings: the step came from the cache, no new step was written
+    # (small jitted pieces near the compile-time threshold may be written either time)
+    assert plans() == {n for n in entries if n.startswith("jit__plan-")}
+    assert entries <= {p.name for p in cache.iterdir()}
 
 
 def test_off_and_a_users_own_cache_are_respected(tmp_path):
