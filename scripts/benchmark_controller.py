@@ -76,7 +76,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from vimppi_controller import costs, integrators
+from vimppi_controller import compile_cache, costs, integrators
 from vimppi_controller.controller import VIMPPIController, build_vimppi
 from vimppi_controller.harness.trajectory import read_csv
 from vimppi_controller.machine import cpu_model
@@ -295,6 +295,11 @@ class Worker:
         for item in overrides:
             cmd += ["--override", item]
         env = dict(os.environ)
+        cache = compile_cache.cache_dir()
+        if cache is not None and "JAX_COMPILATION_CACHE_DIR" not in env:
+            # older code has no cache of its own: JAX's variable gives its steps one (the
+            # same executables, loaded instead of compiled, in a later benchmark run)
+            env["JAX_COMPILATION_CACHE_DIR"] = str(cache / "baseline")
         env["PYTHONPATH"] = os.pathsep.join(
             [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]
         )

@@ -54,7 +54,7 @@ def test_trajectory_cost_equals_its_definition(gamma):
 
 
 def test_wrap_matches_the_modulo_form():
-    """``floor`` instead of XLA's slow floating ``%``: the same angles up to rounding."""
+    """The wrap against NumPy's modulo form (float64 exact, float32 to rounding)."""
     a = np.concatenate([np.linspace(-40.0, 40.0, 20001), [-np.pi, np.pi, 0.0, 3 * np.pi]])
     w = np.asarray(costs.wrap_angle(jnp.asarray(a)))
     ref = (a + np.pi) % (2.0 * np.pi) - np.pi

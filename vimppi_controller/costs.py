@@ -13,7 +13,6 @@ is the same for every sample and is left out.
 
 from __future__ import annotations
 
-import math
 from typing import Any, NamedTuple
 
 import jax.numpy as jnp
@@ -31,18 +30,9 @@ class CostParams(NamedTuple):
     inv_sigma2: Any  # (2,) 1 / sigma^2 on actuated joints, 0 elsewhere
 
 
-_INV_TWO_PI = 1.0 / (2.0 * math.pi)
-
-
 def wrap_angle(a: Any) -> Any:
-    """Wrap angles to ``[-pi, pi)``: ``a - 2 pi floor((a + pi) / (2 pi))``.
-
-    The same value as ``(a + pi) % (2 pi) - pi`` up to rounding (within 1e-6 rad in
-    float32 for |a| < 20 rad); XLA CPU's floating-point ``%`` is about ten times
-    slower than ``floor`` and made up most of the cost's time.
-    """
-    two_pi = 2.0 * math.pi
-    return a - two_pi * jnp.floor((a + math.pi) * _INV_TWO_PI)
+    """Wrap angles to ``[-pi, pi)``."""
+    return (a + jnp.pi) % (2.0 * jnp.pi) - jnp.pi
 
 
 def error_terms(goal: Any, q1: Any, q2: Any, v1: Any, v2: Any) -> tuple[Any, Any, Any, Any]:

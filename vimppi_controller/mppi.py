@@ -12,8 +12,9 @@ Everything that may change at run time is a pytree argument: ``MPPIParams``
    ``(t - t_prev) / mppi_dt`` grid cells, with linear re-interpolation.
 2. Run the disturbance detector; at the first call or on a detection, re-seed
    the nominal sequence with the warm-start generator.
-3. Sample ``K`` noise sequences on the actuated joints, clip the perturbed
-   torques to the limits (the passive joint stays exactly 0), roll them out.
+3. Sample ``K`` noise sequences on the actuated joints (optionally on a few
+   knots, interpolated over the horizon), clip the perturbed torques to the limits
+   (the passive joint stays exactly 0), roll them out.
 4. Weigh by ``softmax(-S / lambda)`` and add the weighted *clipped* noise, the
    one that was actually rolled out, optionally smoothed along time. ``lambda``
    is fixed (``params.lam``), or, with ``Planner(adaptive_temperature=True)``,
@@ -348,30 +349,21 @@ class Planner:
     def sample(self, params: MPPIParams, key: Any, U: Any) -> tuple[Any, Any]:
         """Clipped samples ``V`` ``(H, 2, K)`` around ``U`` ``(H, 2)`` and their noise ``V - U``.
 
-        Noise is drawn only on the actuated joints (``noise.normal``: the numbers of
-        ``jax.random.normal``), on every step or, with ``noise_knots``, on the knots
-        and interpolated over the horizon; the passive joint's torque is exactly 0
-        (its limit and mask are 0).
+        Noise is drawn only on the actuated joints, on every step or, with
+        ``noise_knots``, on the knots and interpolated over the horizon; the passive
+        joint's torque is exactly 0 (its limit mask is 0).
         """
         n_act = len(self.actuated)
         steps = self.noise_knots or self.horizon
-        eps = noise.normal(key, (steps, n_act, self.samples), U.dtype)
+        eps = jax.random.normal(key, (steps, n_act, self.samples), U.dtype)
         if self.noise_knots:
             eps = noise.interpolate_knots(eps, self.knot_matrix)
-        lim = params.model.torque_limit
-        mask = params.model.actuation
-        cols = []
-        for j in range(2):
-            u = U[:, j, None]
-            if j in self.actuated:
-                a = self.actuated.index(j)
-                v = jnp.clip(u + eps[:, a, :] * params.sigma[j], -lim[j], lim[j]) * mask[j]
-            else:  # no noise: every sample has the nominal torque (0 on a passive joint)
-                v = jnp.broadcast_to(
-                    jnp.clip(u, -lim[j], lim[j]) * mask[j], (self.horizon, self.samples)
-                )
-            cols.append(v)
-        V = jnp.stack(cols, 1)
+        idx = jnp.asarray(self.actuated)
+        dv = jnp.zeros((self.horizon, 2, self.samples), U.dtype)
+        dv = dv.at[:, idx, :].set(eps * params.sigma[idx][None, :, None])
+        lim = params.model.torque_limit[None, :, None]
+        mask = params.model.actuation[None, :, None]
+        V = jnp.clip(U[:, :, None] + dv, -lim, lim) * mask
         return V, V - U[:, :, None]
 
     def update(self, params: MPPIParams, S: Any, dV: Any, U0: Any) -> tuple[Any, Any, Any, Any]:
@@ -379,8 +371,7 @@ class Planner:
 
         Returns ``(U_new (H, 2), w (K,), finite (K,), lambda)``: the clipped new
         sequence, the weights (0 for non-finite costs), which costs were finite and
-        the temperature used (``params.lam`` or the adaptive one). The weighted sum
-        is one matrix-vector product per joint over the samples.
+        the temperature used (``params.lam`` or the adaptive one).
         """
         model = params.model
         if self.adaptive_temperature:
@@ -388,7 +379,7 @@ class Planner:
         else:
             lam = params.lam
         w, finite = mppi_weights(S, lam)
-        dU = jnp.stack([jnp.where(finite, dV[:, j, :], 0.0) @ w for j in range(2)], -1)
+        dU = jnp.einsum("k,hjk->hj", w, jnp.where(finite[None, None, :], dV, 0.0))
         dU = smooth_sequence(dU, self.smoothing_window)
         U_new = jnp.clip(U0 + dU, -model.torque_limit, model.torque_limit) * model.actuation
         return U_new, w, finite, lam
