@@ -155,7 +155,7 @@ def test_targets() -> None:
     assert idle[">= 600 Hz at 4096 x 20, variational rollouts"] is False
     assert idle["variational <= 1.5 x euler at 4096 x 20"] is False
     assert idle[">= 1500 Hz at 1024 x 20, variational rollouts"] is None
-    assert result[">= 600 Hz at 4096 x 20, variational rollouts"] is False  # 166.7 Hz
+    assert result[">= 600 Hz at 4096 x 20, variational rollouts"] is True  # 666.7 Hz
     assert result[">= 1500 Hz at 1024 x 20, variational rollouts"] is False  # 400 Hz
     assert result["variational <= 1.5 x euler at 4096 x 20"] is True
     assert result["variational <= 1.5 x euler at 1024 x 20"] is False
@@ -214,7 +214,7 @@ def test_baseline_and_variant_rows(tmp_path: Path) -> None:
     for r in rows:
         assert r["calls"] == 6 and r["detections"] == 0 and r["invalid_plans"] == 0
         assert r["median_ms"] > 0 and r["compile_s"] > 0
-        if r["code"] == "current" and r["variant"] is None:
+        if r["code"] == "current":  # a variant, too, against the baseline's default
             assert r["speedup_vs_baseline"] > 0 and r["cpu_speedup_vs_baseline"] > 0
             assert r["speedup_p25"] <= r["speedup_vs_baseline"] <= r["speedup_p75"]
         else:
