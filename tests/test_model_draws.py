@@ -157,7 +157,7 @@ def test_a_controller_with_draws_returns_finite_torques_within_limits(robot):
     assert c.n_invalid == 0
     # the prediction of the returned plan uses the nominal model
     X = c.planner.predict(c.params.model, c.state.x_prev, c.last_info.U)
-    np.testing.assert_allclose(np.asarray(c.last_info.X), np.asarray(X), rtol=1e-12)
+    np.testing.assert_allclose(c.get_forecast()[1], np.asarray(X), rtol=1e-12)
 
 
 def test_draw_seed_changes_the_draws_not_the_sampling_seed():
