@@ -156,7 +156,9 @@ def test_position_gain_reads_the_velocity_off_noise_free_positions(robot: str) -
     x0 = (0.4, -0.3, 1.0, -2.0)
     errs = {}
     for k in (0.0, 1.0):
-        est = StateEstimator(params, velocity_filter="observer", velocity_gain=0.05, position_gain=k)
+        est = StateEstimator(
+            params, velocity_filter="observer", velocity_gain=0.05, position_gain=k
+        )
         rec = Recorder(est, joint=int(robot == "acrobot"))
         res = sim.simulate(rec, t_final=1.0, x0=x0, conditions=cond)
         X = np.asarray(rec.X)
@@ -178,7 +180,9 @@ def test_position_gain_has_no_lag_and_corrects_a_wrong_model() -> None:
     wrong = Simulator(m.plant_params({"m2": 1.25 * m.COMPETITION_MODEL["m2"]}))
     err = {}
     for k in (0.0, 1.0):
-        est = StateEstimator(params, velocity_filter="observer", velocity_gain=0.05, position_gain=k)
+        est = StateEstimator(
+            params, velocity_filter="observer", velocity_gain=0.05, position_gain=k
+        )
         rec = Recorder(est)
         res = wrong.simulate(rec, t_final=0.5, x0=x0)
         err[k] = np.abs(np.asarray(rec.X)[:, 2:] - res.X[: len(rec.X), 2:]).max()

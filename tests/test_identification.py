@@ -99,7 +99,10 @@ def _identify(robot: str, variant: dict[str, float], **kwargs: object) -> ModelI
     estimator = kwargs.pop("estimator", None)
     rec = OpenLoop(robot, estimator)  # type: ignore[arg-type]
     Simulator(m.plant_params(variant)).simulate(
-        rec, t_final=3.0, x0=(0.0, 0.0, 0.0, 0.0), conditions=cond  # type: ignore[arg-type]
+        rec,
+        t_final=3.0,
+        x0=(0.0, 0.0, 0.0, 0.0),
+        conditions=cond,  # type: ignore[arg-type]
     )
     ident = ModelIdentifier(m.make_params(robot), **kwargs)  # type: ignore[arg-type]
     for k in range(len(rec.T)):
@@ -212,7 +215,7 @@ def test_identification_config_is_off_by_default_and_checked() -> None:
     assert not cfg.identification.enabled and "identification" not in cfg.to_dict()
     with pytest.raises(ConfigError, match="must name at least one of inertia"):
         load_config(robot="pendubot", overrides=["identification.parameters=[mass, wheels]"])
-    with pytest.raises(ConfigError, match="identification.window must be positive"):
+    with pytest.raises(ConfigError, match=r"identification\.window must be positive"):
         load_config(robot="pendubot", overrides=["identification.window=0"])
-    with pytest.raises(ConfigError, match="identification.min_speed must be non-negative"):
+    with pytest.raises(ConfigError, match=r"identification\.min_speed must be non-negative"):
         load_config(robot="pendubot", overrides=["identification.min_speed=-1"])

@@ -245,9 +245,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         tau, x = meas
         prev = self._ident_prev
         self._ident_prev = (t, tau)
-        if prev is None or not 0.0 <= t - prev[0] <= self.estimator.reset_gap:
-            self.identifier.restart()
-        elif abs((tau - prev[1]) - (t - prev[0])) > 1e-6:  # the compensated delay changed
+        gap = prev is None or not 0.0 <= t - prev[0] <= self.estimator.reset_gap
+        # a gap in the calls, or the compensated delay changed: the window starts afresh
+        if gap or abs((tau - prev[1]) - (t - prev[0])) > 1e-6:
             self.identifier.restart()
         pieces = [] if prev is None else self.estimator.history.pieces(prev[1], tau)
         self.identifier.update(tau, x, pieces)

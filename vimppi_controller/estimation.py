@@ -75,6 +75,7 @@ import numpy as np
 from vimppi_controller import integrators
 from vimppi_controller import model as m
 from vimppi_controller.model import ModelParams
+from vimppi_controller.stabilizer import wrap_angle
 
 #: The delay prediction's pieces are padded to a multiple of this (one compile per size).
 PIECE_BUCKET = 16
@@ -85,11 +86,6 @@ TIME_TOL = 1e-6
 EXCITATION = 0.01
 #: Names of ``estimator.velocity_filter``.
 VELOCITY_FILTERS: tuple[str, ...] = ("none", "lowpass", "observer")
-
-
-def wrap(angle: float) -> float:
-    """``angle`` [rad] wrapped to ``[-pi, pi)``."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def noise_gain(gain: float) -> float:
@@ -425,7 +421,8 @@ class StateEstimator:
                 assert self._t_last is not None
                 if self.position_gain > 0.0 and h > 0.0 and abs(h - (t - self._t_last)) < TIME_TOL:
                     k = self.position_gain / h
-                    prior = prior[:2] + [prior[2 + i] + k * wrap(x[i] - prior[i]) for i in (0, 1)]
+                    dv = [k * wrap_angle(x[i] - prior[i]) for i in (0, 1)]
+                    prior = [*prior[:2], prior[2] + dv[0], prior[3] + dv[1]]
             else:
                 prior = self._x
             g = self.gain
@@ -450,5 +447,4 @@ __all__ = [
     "acceleration_affine",
     "noise_gain",
     "rk4",
-    "wrap",
 ]

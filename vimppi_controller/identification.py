@@ -291,7 +291,10 @@ class ModelIdentifier:
         if used:
             theta = self.theta0.copy()
             theta[self.free] = np.linalg.solve(self.info, self.eta)
-            if min(mass_matrix_det_range(physical(self.nominal, theta))) > MIN_DET_RATIO * self._det0:
+            if (
+                min(mass_matrix_det_range(physical(self.nominal, theta)))
+                > MIN_DET_RATIO * self._det0
+            ):
                 self.theta = theta
         return used
 
