@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import jax
 import numpy as np
 import pytest
 
@@ -206,6 +207,10 @@ def test_controller_hands_the_identified_model_on_and_reset_restores_it() -> Non
     assert float(ctrl.params.model.b2) == pytest.approx(0.1, abs=0.02)
     assert ctrl.stabilizer is not None and ctrl.stabilizer.params.b2 == ctrl.params.model.b2
     assert ctrl.stats()["identification"]["rows"] > 50
+    # every hand-over reuses the compiled step: the model is data, not a constant
+    assert ctrl.planner.plan._cache_size() == 1
+    leaves = jax.tree_util.tree_leaves(ctrl.params.model)
+    assert all(leaf.dtype == ctrl.dtype and not leaf.weak_type for leaf in leaves)
     ctrl.reset()
     assert float(ctrl.params.model.b2) == 0.0 and ctrl.stabilizer.params.b2 == 0.0
 

@@ -82,6 +82,44 @@ def test_closed_loop_is_stable_and_riccati_holds(robot):
     assert np.linalg.norm(K2) < np.linalg.norm(K)
 
 
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_eigenvector_riccati_solution_equals_scipys_on_varied_models(robot, monkeypatch):
+    """The Hamiltonian eigenvector solve (what an identified model is re-linearised with)
+    gives SciPy's Schur-method solution on models 20 % off, and SciPy takes over when the
+    eigenvector solution is refused."""
+    import scipy.linalg
+
+    from vimppi_controller import stabilizer
+
+    cfg = StabilizerConfig(name="lqr")
+    base = m.make_params(robot)
+    floats = base.as_floats()
+    rng = np.random.default_rng(3)
+    Qm, Rm = np.diag(cfg.lqr_Q), np.array([[cfg.lqr_R]])
+    refused = {"n": 0}
+    for _ in range(12):
+        scaled = {
+            k: getattr(floats, k) * (1 + 0.2 * rng.standard_normal())
+            for k in ("m2", "I2", "I1", "r2")
+        }
+        A, B = linearize(base._replace(**scaled, b2=abs(rng.normal(0, 0.1))), UPRIGHT)
+        K, S = lqr_gain(A, B, cfg.lqr_Q, cfg.lqr_R)
+        S_ref = scipy.linalg.solve_continuous_are(A, B, Qm, Rm)
+        np.testing.assert_allclose(S, S_ref, rtol=1e-6, atol=1e-9 * np.abs(S_ref).max())
+        np.testing.assert_allclose(K, B.T @ S_ref / cfg.lqr_R, rtol=1e-6)
+        if stabilizer._riccati_eigenvectors(A, B, Qm, Rm) is None:
+            refused["n"] += 1
+    assert refused["n"] == 0  # these models are well inside what the fast path handles
+
+    def refuse(*args):
+        refused["n"] += 1
+
+    monkeypatch.setattr(stabilizer, "_riccati_eigenvectors", refuse)
+    _, S2 = lqr_gain(A, B, cfg.lqr_Q, cfg.lqr_R)
+    assert refused["n"] == 1
+    np.testing.assert_allclose(S2, S_ref, rtol=1e-12)
+
+
 def test_goal_must_be_an_equilibrium():
     p = m.make_params("pendubot")
     with pytest.raises(ValueError, match="not an equilibrium"):

@@ -111,16 +111,51 @@ def lqr_gain(
     ``u = -K e`` minimises ``int (e' Q e + R u^2) dt`` for ``de/dt = A e + B u``.
 
     ``Q``: the four diagonal weights on ``[q1, q2, dq1, dq2]`` errors; ``R`` the weight
-    on the actuated torque [1/Nm^2]. ``S`` solves the algebraic Riccati equation.
+    on the actuated torque [1/Nm^2]. ``S`` solves the algebraic Riccati equation: from
+    the stable eigenvectors of the 8 x 8 Hamiltonian (a fraction of a millisecond, so a
+    model identified online can be re-linearised often), or, when that solution's
+    residual is not at rounding level, SciPy's Schur-method ``solve_continuous_are``.
     """
-    import scipy.linalg  # here, not at import: configs import this module's names
-
     Qm = np.diag(np.asarray(Q, dtype=float))
     Rm = np.array([[float(R)]])
-    S = scipy.linalg.solve_continuous_are(A, B, Qm, Rm)
+    S = _riccati_eigenvectors(A, B, Qm, Rm)
+    if S is None:
+        import scipy.linalg  # here, not at import: configs import this module's names
+
+        S = scipy.linalg.solve_continuous_are(A, B, Qm, Rm)
     S = 0.5 * (S + S.T)
     K = np.linalg.solve(Rm, B.T @ S)
     return K, S
+
+
+#: The Riccati residual accepted from the eigenvector solution, relative to its terms.
+RICCATI_TOL = 1e-7
+
+
+def _riccati_eigenvectors(
+    A: np.ndarray, B: np.ndarray, Qm: np.ndarray, Rm: np.ndarray
+) -> np.ndarray | None:
+    """``S = V2 V1^-1`` of the Hamiltonian's stable invariant subspace ``[V1; V2]``;
+    ``None`` when the spectrum does not split or the residual is not small."""
+    n = A.shape[0]
+    G = B @ np.linalg.solve(Rm, B.T)
+    H = np.block([[A, -G], [-Qm, -A.T]])
+    w, V = np.linalg.eig(H)
+    stable = w.real < 0.0
+    if int(stable.sum()) != n:
+        return None
+    V1, V2 = V[:n, stable], V[n:, stable]
+    try:
+        S = np.linalg.solve(V1.T, V2.T).T.real  # V2 V1^-1
+    except np.linalg.LinAlgError:
+        return None
+    S = 0.5 * (S + S.T)
+    AS, SGS = A.T @ S, S @ G @ S
+    residual = AS + AS.T - SGS + Qm
+    scale = max(float(np.abs(AS).max()), float(np.abs(SGS).max()), float(np.abs(Qm).max()))
+    if not np.abs(residual).max() <= RICCATI_TOL * scale:
+        return None
+    return S
 
 
 def wrap_angle(a: float) -> float:
