@@ -15,11 +15,3 @@ model:
   b2: 0.001
   cf1: 0.16
   cf2: 0.12
-# Measured (results/leaderboard_hardware_model/) with the robust config as it was before the
-# position-aided observer and the online identification: kept so, until those are measured
-# on the hardware model too.
-estimator:
-  position_gain: 0.0
-  velocity_gain: 0.2
-identification:
-  enabled: false

@@ -322,11 +322,8 @@ def test_robust_hardware_config_plans_with_the_identified_model(robot: str) -> N
     assert {k: planned[k] for k in HARDWARE_MODEL} == pytest.approx(HARDWARE_MODEL, abs=1e-15)
     assert cfg.controller_dt == 0.005
     assert cfg.stabilizer == base.stabilizer
-    # the estimator and identification as measured there: the observer at g 0.2 without
-    # the position correction, no identification
-    assert cfg.estimator == dataclasses.replace(
-        base.estimator, velocity_gain=0.2, position_gain=0.0
-    )
-    assert base.identification.enabled and not cfg.identification.enabled
+    # the robust config's estimator and online identification, on the hardware model's prior
+    assert cfg.estimator == base.estimator and cfg.estimator.position_gain == 1.0
+    assert cfg.identification == base.identification and cfg.identification.enabled
     sigma = {"pendubot": 0.2, "acrobot": 0.5}[robot]  # the acrobot's passive friction
     assert cfg.mppi == dataclasses.replace(base.mppi, sigma=(sigma, sigma))
