@@ -85,6 +85,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     options.add_controller_arguments(parser)
     parser.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        metavar="CONTROLLER=NAME",
+        help="row and folder name of a controller (default: its name; ar-eapo with an iros2024 "
+        "policy: ar-eapo-iros2024, the paper's AR-EAPO row)",
+    )
+    parser.add_argument(
         "--workers",
         type=int,
         default=None,
@@ -244,6 +252,7 @@ def _resolve(args: argparse.Namespace) -> dict:
         "config": config,
         "configs": configs,
         "policies": lb.parse_policy(args.policy, robots),
+        "labels": lb.parse_labels(args.label, controllers),
         "workers": workers,
         "out": Path(args.out if args.out is not None else preset["out"]),
     }
@@ -253,11 +262,18 @@ def _summaries(opts: dict, args: argparse.Namespace, notes: dict[str, list[str]]
     written = []
     for robot in opts["robots"]:
         rdir = lb.robot_dir(opts["out"], robot)
+        # the rows (folders) of the controllers: their labels
+        rows = [
+            spec.row
+            for spec in lb.make_specs(
+                robot, opts["controllers"], policy=opts["policies"][robot], labels=opts["labels"]
+            )
+        ]
         if args.summary_only:
-            controllers = opts["controllers"] if args.controllers is not None else None
+            controllers = rows if args.controllers is not None else None
             seeds = opts["seeds"] if (args.seeds is not None or args.runs is not None) else None
         else:
-            controllers, seeds = opts["controllers"], opts["seeds"]
+            controllers, seeds = rows, opts["seeds"]
         if args.gzip_examples:
             names = controllers if controllers is not None else lbs.discover_controllers(rdir)
             for path in lb.gzip_first_runs(opts["out"], robot, names):
@@ -314,6 +330,7 @@ def main(argv: list[str] | None = None) -> int:
                 config=opts["config"],
                 scoped_configs=opts["configs"],
                 policy=opts["policies"][robot],
+                labels=opts["labels"],
             )
             all_runs += lb.build_runs(
                 robot, specs, opts["seeds"], opts["t_final"], identities=identities,
@@ -353,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     workers = min(opts["workers"], max(1, len(plan.todo)))
     env = {} if workers == 1 or args.threaded_workers else dict(options.SINGLE_THREAD_ENV)
     replace = [r for r, _ in plan.stale] + [
-        r for r in plan.todo if lb.run_dir(out, r.robot, r.controller.name, r.seed) in plan.foreign
+        r for r in plan.todo if lb.run_dir(out, r.robot, r.controller.row, r.seed) in plan.foreign
     ]
     try:
         if args.executor == "ray":

@@ -114,7 +114,7 @@ def test_simulate_malformed_yaml_names_file_and_line(capsys, malformed_yaml, tmp
 
 def test_simulate_missing_policy_folder(capsys, tmp_path):
     missing = tmp_path / "no_such_policy"
-    for controller in ("ar-eapo", "vimppi-ar-eapo"):
+    for controller in ("ar-eapo", "vimppi-ar-eapo", "imppi-ar-eapo"):
         line = _main_error(capsys, "simulate", "--controller", controller,
                            "--policy", str(missing), "--out", str(tmp_path / "run"))  # fmt: skip
         assert f"policy path {missing} does not exist" in line

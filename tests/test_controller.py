@@ -52,6 +52,9 @@ def test_variants_change_only_what_they_name():
         assert cfg.mppi.integrator == integ
         assert cfg.mppi.samples == base.mppi.samples and cfg.detector == base.detector
     assert load_config(robot="pendubot", variant="vimppi-ar-eapo").warm_start.name == "ar_eapo"
+    both = load_config(robot="pendubot", variant="imppi-ar-eapo")
+    assert both.warm_start.name == "ar_eapo" and both.mppi.integrator == "implicit"
+    assert both.mppi.samples == load_config(robot="pendubot").mppi.samples
 
 
 def test_overrides():

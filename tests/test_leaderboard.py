@@ -260,7 +260,8 @@ def test_unknown_controller_error_lists_the_valid_names(script, tmp_path, capsys
     assert err.value.code == 2
     message = capsys.readouterr().err
     assert "unknown controller 'nope'" in message
-    for name in ("ar-eapo", "emppi", "ifmppi", "imppi", "vimppi", "vimppi-ar-eapo", "zero"):
+    for name in ("ar-eapo", "emppi", "ifmppi", "imppi", "imppi-ar-eapo", "vimppi", "vimppi-ar-eapo",
+                 "zero"):  # fmt: skip
         assert name in message
     assert not (tmp_path / "x").exists()
 
@@ -371,3 +372,41 @@ def test_worker_processes_store_the_same_runs_as_one_process(tmp_path):
         assert a.read_bytes() == b.read_bytes()
         run = lb.read_run(b.parent)
         assert run["workers"] == 2 and run["worker_env"] == env
+
+
+def test_label_names_the_row_and_folder_without_changing_the_fingerprint(script, tiny, tmp_path):
+    """``--label`` gives one controller its own row (ar-eapo with two policies); the run is
+    the same run, so its fingerprint is the unlabelled one's."""
+    out = tmp_path / "lb"
+    args = ["--robot", "pendubot", "--controllers", "zero", "--label", "zero=zero-two", "--runs",
+            "1", "--t-final", "1", "--workers", "1", "--no-progress", "--no-plots"]  # fmt: skip
+    assert script.main([*args, "--out", str(out)]) == 0
+    run = lb.read_run(lb.run_dir(out, "pendubot", "zero-two", 0))
+    plain = lb.read_run(lb.run_dir(tiny, "pendubot", "zero", 0))
+    assert run is not None and plain is not None
+    assert run["controller"] == "zero" and run["row"] == "zero-two"
+    assert run["fingerprint_parts"]["config"] == plain["fingerprint_parts"]["config"]
+    assert [r["controller"] for r in _summary_rows(out)] == ["zero-two"]
+    # the iros2024 policy names its row by default, the V3 policy does not
+    specs = lb.make_specs(
+        "pendubot", ["ar-eapo", "vimppi"], policy="../shared/models/ar_eapo_iros2024/pendubot"
+    )
+    assert [s.row for s in specs] == ["ar-eapo-iros2024", "vimppi"]
+    specs = lb.make_specs("pendubot", ["ar-eapo"], policy="../shared/models/ar_eapo/pendubot")
+    assert specs[0].row == "ar-eapo" and specs[0].label is None
+    with pytest.raises(ValueError, match="not among the controllers run"):
+        lb.parse_labels(["vimppi=x"], ["zero"])
+
+
+def test_the_papers_ar_eapo_row_is_the_iros2024_policys(tiny):
+    """The paper's AR-EAPO is the older policy (SPEC section 7): its columns sit beside
+    ``ar-eapo-iros2024``; the summary names the paper rows that have no runs here."""
+    for robot, uptime in (("pendubot", 39.54), ("acrobot", 21.4)):
+        assert PAPER_RESULTS[robot]["ar-eapo-iros2024"].uptime_mean == uptime
+        assert "ar-eapo" not in PAPER_RESULTS[robot]
+    md = (tiny / "pendubot" / "summary.md").read_text()
+    line = next(s for s in md.splitlines() if s.startswith("Paper rows not run here:"))
+    assert "AR-EAPO (no `ar-eapo-iros2024` runs in this folder)" in line
+    assert "VIMPPI (" not in line  # vimppi has runs in the tiny leaderboard
+    for name in ("evolsac", "History SAC", "mcpilco", "TVLQR"):
+        assert name in line

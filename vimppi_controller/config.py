@@ -69,6 +69,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "ifmppi": {"mppi": {"integrator": "implicitfast"}},
     "rk4mppi": {"mppi": {"integrator": "rk4"}},
     "vimppi-ar-eapo": {"warm_start": {"name": "ar_eapo"}},
+    "imppi-ar-eapo": {"mppi": {"integrator": "implicit"}, "warm_start": {"name": "ar_eapo"}},
 }
 
 

@@ -507,6 +507,12 @@ def make_vimppi_ar_eapo(robot: str, **kw: Any) -> VIMPPIController:
     return build_vimppi(robot, "vimppi-ar-eapo", **kw)
 
 
+def make_imppi_ar_eapo(robot: str, **kw: Any) -> VIMPPIController:
+    """``imppi-ar-eapo``: velocity-implicit Euler rollouts, AR-EAPO warm start (a row of
+    the paper's comparison of warm starts)."""
+    return build_vimppi(robot, "imppi-ar-eapo", **kw)
+
+
 def make_vimppi_robust(robot: str, *, config: str | None = None, **kw: Any) -> VIMPPIController:
     """``vimppi-robust``: the robot's robust configuration, ``configs/<robot>_robust.yaml``.
 

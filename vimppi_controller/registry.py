@@ -25,6 +25,7 @@ CONTROLLERS: dict[str, str] = {
     "ifmppi": "vimppi_controller.controller:make_ifmppi",
     "rk4mppi": "vimppi_controller.controller:make_rk4mppi",
     "vimppi-ar-eapo": "vimppi_controller.controller:make_vimppi_ar_eapo",
+    "imppi-ar-eapo": "vimppi_controller.controller:make_imppi_ar_eapo",
     "vimppi-robust": "vimppi_controller.controller:make_vimppi_robust",
     "ar-eapo": "ar_eapo_policy.controller:make_ar_eapo_controller",
 }

@@ -122,8 +122,6 @@ def resolve(
     from vimppi_controller.leaderboard.executor import check_executor
     from vimppi_controller.leaderboard.robustness import (
         SuiteController,
-        default_label,
-        parse_labels,
     )
 
     robots = lb.parse_robots(args.robot)
@@ -145,7 +143,7 @@ def resolve(
     cfg_common, cfg_scoped = lb.split_scoped(args.config, names)
     if len(cfg_common) > 1:
         raise ValueError(f"--config without a controller prefix given twice: {cfg_common}")
-    labels = parse_labels(args.label, names)
+    labels = lb.parse_labels(args.label, names)
     policies = lb.parse_policy(args.policy, robots)
     controllers = {}
     for robot in robots:
@@ -157,11 +155,9 @@ def resolve(
             config=cfg_common[0] if cfg_common else None,
             scoped_configs={k: v[0] for k, v in cfg_scoped.items()},
             policy=policies[robot],
+            labels=labels,
         )
-        ctrls = [
-            SuiteController(spec, labels.get(spec.name) or default_label(spec.name, spec.policy))
-            for spec in specs
-        ]
+        ctrls = [SuiteController(spec, spec.row) for spec in specs]
         seen = [c.label for c in ctrls]
         dup = sorted({s for s in seen if seen.count(s) > 1})
         if dup:

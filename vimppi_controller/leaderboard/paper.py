@@ -29,12 +29,15 @@ PAPER_SOURCE = (
     "mean +- std, on an NVIDIA RTX 4070 Ti Super"
 )
 
-#: robot -> controller name (as registered here) -> the paper's row.
+#: robot -> row name here -> the paper's row. The paper's AR-EAPO is the older policy
+#: (``shared/models/ar_eapo_iros2024/``, vmax 20: SPEC section 7 reproduces the rows with
+#: it), whose row here is ``ar-eapo-iros2024``; the official V3 policy (plain ``ar-eapo``)
+#: has no paper row.
 PAPER_RESULTS: dict[str, dict[str, PaperResult]] = {
     "pendubot": {
         "vimppi-ar-eapo": PaperResult(16.05, 0.22, 48.03, 0.9),
         "vimppi": PaperResult(15.95, 0.22, 47.63, 1.12),
-        "ar-eapo": PaperResult(17.3, 1.31, 39.54, 2.46),
+        "ar-eapo-iros2024": PaperResult(17.3, 1.31, 39.54, 2.46),
         "emppi": PaperResult(15.25, 3.74, 36.35, 11.33),
         "imppi": PaperResult(30.65, 6.11, 21.61, 9.38),
         "ifmppi": PaperResult(13.5, 7.92, 9.21, 6.86),
@@ -44,7 +47,7 @@ PAPER_RESULTS: dict[str, dict[str, PaperResult]] = {
         "vimppi-ar-eapo": PaperResult(21.0, 2.76, 37.69, 2.3),
         "emppi": PaperResult(24.0, 2.35, 27.24, 3.35),
         "ifmppi": PaperResult(29.3, 2.63, 21.96, 3.25),
-        "ar-eapo": PaperResult(18.65, 2.46, 21.4, 2.12),
+        "ar-eapo-iros2024": PaperResult(18.65, 2.46, 21.4, 2.12),
         "imppi": PaperResult(34.1, 4.92, 17.68, 7.05),
     },
 }
@@ -53,10 +56,21 @@ PAPER_RESULTS: dict[str, dict[str, PaperResult]] = {
 PAPER_NAMES: dict[str, str] = {
     "vimppi": "VIMPPI",
     "vimppi-ar-eapo": "VIMPPI-AR-EAPO",
-    "ar-eapo": "AR-EAPO",
+    "ar-eapo-iros2024": "AR-EAPO",
     "emppi": "EMPPI",
     "imppi": "IMPPI",
     "ifmppi": "IFMPPI",
+}
+
+
+#: Rows of other teams' controllers in the paper's comparison that this project does not
+#: run, and why (listed under every simulation-stage table).
+PAPER_NOT_RUN: dict[str, str] = {
+    "evolsac": "another team's SAC policy: neither its weights nor its training code are here",
+    "History SAC": "another team's policy with a history input: no weights here",
+    "mcpilco": "another team's model-based policy search: its policies are not here",
+    "TVLQR": "an official baseline (a time-varying LQR along a precomputed swing-up); "
+    "not implemented here",
 }
 
 

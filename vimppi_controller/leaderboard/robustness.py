@@ -77,29 +77,8 @@ PUBLISHED_SOURCE = (
 )
 
 
-def default_label(name: str, policy: str | None) -> str:
-    """The row name of a controller: its name, ``-iros2024`` appended for that policy."""
-    if policy is not None and "iros2024" in str(policy) and "iros2024" not in name:
-        return f"{name}-iros2024"
-    return name
-
-
-def parse_labels(items: Sequence[str], controllers: Sequence[str]) -> dict[str, str]:
-    """``--label CONTROLLER=LABEL`` items -> controller -> label."""
-    out: dict[str, str] = {}
-    for item in items:
-        name, sep, label = (s.strip() for s in str(item).partition("="))
-        if not sep or not label:
-            raise ValueError(f"--label expects CONTROLLER=LABEL, got {item!r}")
-        if name not in controllers:
-            raise ValueError(
-                f"--label {item!r} names {name!r}, which is not among the controllers run "
-                f"({', '.join(controllers)})"
-            )
-        if not all(c.isalnum() or c in "-_." for c in label):
-            raise ValueError(f"label {label!r} may hold letters, digits, '-', '_' and '.' only")
-        out[name] = label
-    return out
+default_label = lb.default_label
+parse_labels = lb.parse_labels
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,7 @@ MPPI_CONTROLLERS: tuple[str, ...] = tuple(
     if target.startswith("vimppi_controller.controller:")
 )
 #: Controllers that take an AR-EAPO policy (``--policy``).
-POLICY_CONTROLLERS: tuple[str, ...] = ("ar-eapo", "vimppi-ar-eapo")
+POLICY_CONTROLLERS: tuple[str, ...] = ("ar-eapo", "vimppi-ar-eapo", "imppi-ar-eapo")
 ROBOTS: tuple[str, ...] = ("pendubot", "acrobot")
 
 DATA_DIR = "data"
@@ -106,12 +106,20 @@ class ControllerSpec:
             robot's default.
         overrides: ``key=value`` config overrides, applied in order.
         policy: AR-EAPO policy (``model.zip`` or its folder), ``None`` for the default.
+        label: row and folder name (``None``: ``name``), so that one controller can
+            have several rows, such as ``ar-eapo`` with two policies.
     """
 
     name: str
     config: str | None = None
     overrides: tuple[str, ...] = ()
     policy: str | None = None
+    label: str | None = None
+
+    @property
+    def row(self) -> str:
+        """The row of the tables and the folder under ``data/``."""
+        return self.label if self.label is not None else self.name
 
     def build(self, robot: str, seed: int | None = None) -> Any:
         """The controller for ``robot`` (goal set, ``init()`` not yet called)."""
@@ -150,7 +158,7 @@ class RunSpec:
 
     @property
     def label(self) -> str:
-        return f"{self.robot}/{self.controller.name}/seed {self.seed}"
+        return f"{self.robot}/{self.controller.row}/seed {self.seed}"
 
 
 def robot_dir(out: str | Path, robot: str) -> Path:
@@ -273,13 +281,16 @@ def make_specs(
     config: str | None = None,
     scoped_configs: Mapping[str, str] | None = None,
     policy: str | None = None,
+    labels: Mapping[str, str] | None = None,
 ) -> list[ControllerSpec]:
     """The controllers of one robot with their options.
 
     ``overrides`` and ``config`` (``{robot}`` is replaced by the robot) apply to
     the MPPI family only; ``scoped_*`` to the named controller (after the
-    common ones); ``policy`` to the controllers in ``POLICY_CONTROLLERS``.
+    common ones); ``policy`` to the controllers in ``POLICY_CONTROLLERS``;
+    ``labels``: controller -> row name (default: ``default_label``).
     """
+    labels = labels or {}
     scoped_overrides = scoped_overrides or {}
     scoped_configs = scoped_configs or {}
     specs = []
@@ -288,15 +299,44 @@ def make_specs(
         mppi = name in MPPI_CONTROLLERS
         cfg = scoped_configs.get(name, config if mppi else None)
         items = (list(overrides) if mppi else []) + list(scoped_overrides.get(name, ()))
+        own_policy = policy if name in POLICY_CONTROLLERS else None
+        row = labels.get(name, default_label(name, own_policy))
         specs.append(
             ControllerSpec(
                 name=name,
                 config=cfg.replace("{robot}", robot) if cfg is not None else None,
                 overrides=tuple(items),
-                policy=policy if name in POLICY_CONTROLLERS else None,
+                policy=own_policy,
+                label=None if row == name else row,
             )
         )
     return specs
+
+
+def default_label(name: str, policy: str | None) -> str:
+    """The row name of a controller: its name, ``-iros2024`` appended for that policy
+    (the paper's and the published leaderboards' AR-EAPO; the V3 policy stays plain)."""
+    if policy is not None and "iros2024" in str(policy) and "iros2024" not in name:
+        return f"{name}-iros2024"
+    return name
+
+
+def parse_labels(items: Sequence[str], controllers: Sequence[str]) -> dict[str, str]:
+    """``--label CONTROLLER=LABEL`` items -> controller -> label."""
+    out: dict[str, str] = {}
+    for item in items:
+        name, sep, label = (s.strip() for s in str(item).partition("="))
+        if not sep or not label:
+            raise ValueError(f"--label expects CONTROLLER=LABEL, got {item!r}")
+        if name not in controllers:
+            raise ValueError(
+                f"--label {item!r} names {name!r}, which is not among the controllers run "
+                f"({', '.join(controllers)})"
+            )
+        if not all(c.isalnum() or c in "-_." for c in label):
+            raise ValueError(f"label {label!r} may hold letters, digits, '-', '_' and '.' only")
+        out[name] = label
+    return out
 
 
 # ---------------------------------------------------------------------------
@@ -605,7 +645,7 @@ def plan_runs(
     """
     plan = Plan()
     for run in runs:
-        path = run_dir(out, run.robot, run.controller.name, run.seed)
+        path = run_dir(out, run.robot, run.controller.row, run.seed)
         _remove_dead_tmp(path.parent)
         if not path.exists():
             plan.todo.append(run)
@@ -740,7 +780,7 @@ def execute_run(
     """
     from vimppi_controller.harness.episode import run_episode, save_run
 
-    final = run_dir(out, run.robot, run.controller.name, run.seed)
+    final = run_dir(out, run.robot, run.controller.row, run.seed)
     tmp = final.parent / f".{final.name}.tmp-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
@@ -779,6 +819,7 @@ def execute_run(
         "format": RUN_FORMAT,
         "robot": run.robot,
         "controller": spec.name,
+        "row": spec.row,
         "seed": run.seed,
         "t_final": run.t_final,
         "fingerprint": run.fingerprint,
@@ -834,8 +875,8 @@ def schedule(runs: Sequence[RunSpec], workers: int) -> list[RunSpec]:
     controller once instead of once per worker.
     """
     groups: dict[tuple[str, str], list[RunSpec]] = {}
-    for run in sorted(runs, key=lambda r: (r.robot, r.controller.name, r.seed)):
-        groups.setdefault((run.robot, run.controller.name), []).append(run)
+    for run in sorted(runs, key=lambda r: (r.robot, r.controller.row, r.seed)):
+        groups.setdefault((run.robot, run.controller.row), []).append(run)
     chunks = list(groups.values())
     while len(chunks) < workers:
         chunks.sort(key=len, reverse=True)
@@ -956,7 +997,7 @@ def run_all(
     # in this process: controller-major order, so each controller compiles once;
     # workers: lanes of one controller each (see ``schedule``)
     ordered = (
-        sorted(runs, key=lambda r: (r.robot, r.controller.name, r.seed))
+        sorted(runs, key=lambda r: (r.robot, r.controller.row, r.seed))
         if workers == 1
         else schedule(runs, workers)
     )

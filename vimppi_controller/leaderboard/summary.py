@@ -27,6 +27,7 @@ import numpy as np
 
 from vimppi_controller.leaderboard.paper import (
     PAPER_NAMES,
+    PAPER_NOT_RUN,
     PAPER_RESULTS,
     PAPER_SOURCE,
     REFERENCE_RESULTS,
@@ -418,6 +419,13 @@ def _markdown(
             "The paper's numbers are for 60 s runs; these runs are shorter, so their uptimes "
             "and swing-ups are not comparable with the paper's columns.",
         ]
+    if official:
+        ours = {r["controller"] for r in rows}
+        missing = [
+            f"{PAPER_NAMES[c]} (no `{c}` runs in this folder)" for c in paper if c not in ours
+        ]
+        missing += [f"{name} ({why})" for name, why in PAPER_NOT_RUN.items()]
+        lines += ["", "Paper rows not run here: " + "; ".join(missing) + "."]
     for line in notes:
         lines += ["", line]
     mixed = [r["controller"] for r in rows if "mixed" in (r["samples"], r["horizon"], r["t_final"])]
