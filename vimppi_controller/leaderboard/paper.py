@@ -69,8 +69,8 @@ PAPER_NOT_RUN: dict[str, str] = {
     "evolsac": "another team's SAC policy: neither its weights nor its training code are here",
     "History SAC": "another team's policy with a history input: no weights here",
     "mcpilco": "another team's model-based policy search: its policies are not here",
-    "TVLQR": "an official baseline (a time-varying LQR along a precomputed swing-up); "
-    "not implemented here",
+    "TVLQR": "an official baseline, a time-varying LQR along a precomputed swing-up: not "
+    "implemented here",
 }
 
 
