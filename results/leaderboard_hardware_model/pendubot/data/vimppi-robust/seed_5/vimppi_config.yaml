@@ -65,9 +65,27 @@ stabilizer:
 estimator:
   delay: 0.0
   velocity_filter: observer
-  velocity_gain: 0.2
+  velocity_gain: 0.05
+  position_gain: 1.0
   reset_gap: 0.02
   delay_estimate: true
   delay_max: 0.05
   delay_step: 0.002
   delay_memory: 1.0
+identification:
+  enabled: true
+  parameters:
+  - inertia
+  - mass
+  - motor
+  - damping
+  - coulomb
+  window: 0.05
+  residual_std: 0.005
+  gate: 4.0
+  min_speed: 0.5
+  prior_relative: 0.25
+  prior_motor: 0.0001
+  prior_damping: 0.1
+  prior_coulomb: 0.2
+  update_interval: 0.1
