@@ -97,18 +97,7 @@ def rk4(
     p: ModelParams, x: Sequence[float], u: Sequence[float], h: float, coulomb: bool
 ) -> list[float]:
     """One RK4 step of length ``h`` [s] of the model ``p`` (Python floats), torque ``u`` held."""
-
-    def f(z: Sequence[float]) -> tuple[float, float, float, float]:
-        return m.xdot_terms(p, z[0], z[1], z[2], z[3], u[0], u[1], math, coulomb)
-
-    k1 = f(x)
-    k2 = f([a + 0.5 * h * k for a, k in zip(x, k1, strict=True)])
-    k3 = f([a + 0.5 * h * k for a, k in zip(x, k2, strict=True)])
-    k4 = f([a + h * k for a, k in zip(x, k3, strict=True)])
-    return [
-        a + h / 6.0 * (b + 2.0 * c + 2.0 * d + e)
-        for a, b, c, d, e in zip(x, k1, k2, k3, k4, strict=True)
-    ]
+    return list(integrators.rk4_terms(p, tuple(x), tuple(u), h, math, coulomb))
 
 
 class TorqueHistory:

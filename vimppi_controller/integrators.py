@@ -67,7 +67,12 @@ def rk4_components(
     p: ModelParams, s: State, u: Torque, dt: float, trig: str = "xla", coulomb: bool = True
 ) -> State:
     """Classic RK4 on components, the torque held over the step."""
-    xp = fastmath.get_trig(trig)
+    return rk4_terms(p, s, u, dt, fastmath.get_trig(trig), coulomb)
+
+
+def rk4_terms(p: ModelParams, s: State, u: Torque, dt: float, xp: Any, coulomb: bool) -> State:
+    """RK4 with the elementary functions of ``xp`` (``math`` for Python floats, as the
+    estimator's observer steps; a trig namespace for traced arrays)."""
 
     def f(z: State) -> State:
         return m.xdot_terms(p, z[0], z[1], z[2], z[3], u[0], u[1], xp, coulomb)
