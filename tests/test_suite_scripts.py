@@ -15,6 +15,7 @@ from vimppi_controller.harness import performance as pf
 from vimppi_controller.harness import robustness as rb
 from vimppi_controller.harness.trajectory import read_csv
 from vimppi_controller.leaderboard import robustness as lr
+from vimppi_controller.leaderboard import runs as lb
 
 robustness = load_script("scripts/robustness.py")
 performance = load_script("scripts/performance.py")
@@ -132,11 +133,11 @@ def test_robustness_bad_options_are_one_line_errors(
 
 
 def test_default_label_marks_the_iros2024_policy() -> None:
-    assert lr.default_label("ar-eapo", "../shared/models/ar_eapo_iros2024/pendubot") == (
+    assert lb.default_label("ar-eapo", "../shared/models/ar_eapo_iros2024/pendubot") == (
         "ar-eapo-iros2024"
     )
-    assert lr.default_label("ar-eapo", "../shared/models/ar_eapo/pendubot") == "ar-eapo"
-    assert lr.default_label("ar-eapo", None) == "ar-eapo"
+    assert lb.default_label("ar-eapo", "../shared/models/ar_eapo/pendubot") == "ar-eapo"
+    assert lb.default_label("ar-eapo", None) == "ar-eapo"
 
 
 @pytest.mark.parametrize("robot", ["pendubot", "acrobot"])

@@ -120,9 +120,7 @@ def resolve(
 ) -> SuiteOptions:
     """Check the shared options; raise ``ValueError`` saying what to fix."""
     from vimppi_controller.leaderboard.executor import check_executor
-    from vimppi_controller.leaderboard.robustness import (
-        SuiteController,
-    )
+    from vimppi_controller.leaderboard.robustness import SuiteController
 
     robots = lb.parse_robots(args.robot)
     names = (

@@ -13,7 +13,7 @@ Layout of an output folder ``OUT`` (one sub-folder per robot)::
     OUT/<robot>/robustness_<criterion>.png   success (and cost) against the varied value
 
 ``label`` is the controller's registered name unless ``--label`` (or the
-iros2024 policy, see ``default_label``) names it otherwise. The store is
+iros2024 policy, see ``runs.default_label``) names it otherwise. The store is
 append-only and written by this process alone (workers return records), so an
 interrupted suite resumes with the runs it lacks. A stored run is reused only
 when its fingerprint (controller identity, run key and seed, protocol version,
@@ -75,10 +75,6 @@ PUBLISHED_MATCH: dict[str, str] = {"ar-eapo-iros2024": "AR-EAPO (iros2024 policy
 PUBLISHED_SOURCE = (
     "RealAIGym robustness_v2 leaderboard (published tables; VIMPPI has no published entry)"
 )
-
-
-default_label = lb.default_label
-parse_labels = lb.parse_labels
 
 
 @dataclass(frozen=True)
