@@ -84,14 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"output folder (default {FULL['out']}; --quick: {QUICK['out']})",
     )
     options.add_controller_arguments(parser)
-    parser.add_argument(
-        "--label",
-        action="append",
-        default=[],
-        metavar="CONTROLLER=NAME",
-        help="row and folder name of a controller (default: its name; ar-eapo with an iros2024 "
-        "policy: ar-eapo-iros2024, the paper's AR-EAPO row)",
-    )
+    options.add_label_argument(parser)
     parser.add_argument(
         "--workers",
         type=int,

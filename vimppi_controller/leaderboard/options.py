@@ -54,6 +54,18 @@ def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_label_argument(parser: argparse.ArgumentParser) -> None:
+    """``--label CONTROLLER=NAME`` (shared with ``scripts/leaderboard.py``)."""
+    parser.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        metavar="CONTROLLER=NAME",
+        help="row and folder name of a controller (default: its name; ar-eapo with an iros2024 "
+        "policy: ar-eapo-iros2024, the paper's and the published leaderboards' AR-EAPO)",
+    )
+
+
 def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick: str) -> None:
     """Add the shared options to ``parser`` (``quick``: what ``--quick`` does)."""
     parser.add_argument("--robot", default="both", help="pendubot | acrobot | both (default)")
@@ -65,14 +77,7 @@ def add_suite_arguments(parser: argparse.ArgumentParser, default_out: str, quick
     )
     parser.add_argument("--out", default=None, help=f"output folder (default {default_out})")
     add_controller_arguments(parser)
-    parser.add_argument(
-        "--label",
-        action="append",
-        default=[],
-        metavar="CONTROLLER=NAME",
-        help="row and folder name of a controller (default: its name; ar-eapo with an iros2024 "
-        "policy: ar-eapo-iros2024)",
-    )
+    add_label_argument(parser)
     parser.add_argument(
         "--workers",
         type=int,
