@@ -44,6 +44,7 @@ setup(
             "vimppi-benchmark-harness = vimppi_controller.cli.benchmark_harness:main",
             "vimppi-benchmark-ar-eapo-policy = vimppi_controller.cli.benchmark_ar_eapo_policy:main",
             "vimppi-tune = vimppi_controller.cli.tune:main",
+            "vimppi-recoveries = vimppi_controller.cli.recoveries:main",
         ],
     },
     install_requires=[

@@ -410,3 +410,46 @@ def test_the_papers_ar_eapo_row_is_the_iros2024_policys(tiny):
     assert "VIMPPI (" not in line  # vimppi has runs in the tiny leaderboard
     for name in ("evolsac", "History SAC", "mcpilco", "TVLQR"):
         assert name in line
+
+
+def test_recovery_segments_of_a_known_trajectory():
+    """Up (upright) and down (hanging) stretches placed by hand: the segments' times."""
+    from vimppi_controller.leaderboard import recovery
+
+    T = np.round(np.arange(0.0, 10.0 + 1e-9, 0.01), 10)
+    up = ((T >= 1.0) & (T < 4.0)) | ((T >= 4.5) & (T < 6.0)) | ((T >= 7.0) & (T < 9.0))
+    X = np.zeros((len(T), 4))
+    X[up, 0] = np.pi
+    segs = recovery.segments(T, X, "pendubot", [3.0, 6.0], seed=7)
+    assert [s.index for s in segs] == [0, 1, 2] and all(s.seed == 7 for s in segs)
+    first, second, third = segs
+    assert first.to_up_s == pytest.approx(1.0) and first.settled_s == pytest.approx(1.0)
+    assert first.lost_s == pytest.approx(1.0, abs=0.011)
+    assert second.t_start == pytest.approx(3.2) and second.to_up_s == pytest.approx(0.0)
+    assert second.settled_s == pytest.approx(1.3) and second.lost_s == pytest.approx(0.5, abs=0.011)
+    assert third.to_up_s == pytest.approx(0.8) and third.settled_s is None and not third.recovered
+    assert third.lost_s == pytest.approx(1.8, abs=0.021)
+    assert third.state == pytest.approx((-np.pi, 0.0, 0.0, 0.0))  # hanging, about the upright
+    d = recovery.describe(segs)
+    assert d["segments"] == 3 and d["failed"] == 1
+    assert d["lost_failed_s"] == pytest.approx(third.lost_s)
+
+
+def test_recoveries_script_writes_its_table_and_keeps_a_users_file(tiny_copy):
+    """``scripts/recoveries.py`` on a leaderboard folder (1 s runs: the 15 resets are
+    squeezed into 1 s, 6 segments per run remain): the zero controller never recovers;
+    rewritten on a second call, a recoveries.md it did not write kept without --force."""
+    rec = load_script(ROOT / "scripts" / "recoveries.py", "recoveries_script")
+    assert rec.main([str(tiny_copy), "--robot", "pendubot"]) == 0
+    md = (tiny_copy / "pendubot" / "recoveries.md").read_text()
+    assert md.startswith(rec.MARK)
+    rows = {line.split("|")[1].strip(): line for line in md.splitlines() if line.startswith("| ")}
+    assert rows["zero"].startswith("| zero | 2 | 12 | 12 |")  # hangs: no segment ends up
+    assert rows["vimppi"].startswith("| vimppi | 2 | 12 |")
+    assert "## zero: the states it did not recover from" in md
+    assert rec.main([str(tiny_copy), "--robot", "pendubot"]) == 0
+    (tiny_copy / "pendubot" / "recoveries.md").write_text("my notes\n")
+    with pytest.raises(SystemExit):
+        rec.main([str(tiny_copy), "--robot", "pendubot"])
+    assert (tiny_copy / "pendubot" / "recoveries.md").read_text() == "my notes\n"
+    assert rec.main([str(tiny_copy), "--robot", "pendubot", "--force"]) == 0
