@@ -4,11 +4,13 @@
 # section 9), and the hardware entries' 200 Hz loop. Friction-aware rollouts are what let
 # MPPI swing up and the LQR hold against the friction of the real joints. The acrobot's
 # passive shoulder has the larger friction (0.16 N m): with sigma 0.2 MPPI stalled folded
-# (q2 near pi) in an 8 s probe; sigma 0.5 explores enough to swing up.
+# (q2 near pi) in an 8 s probe; sigma 0.5 explores enough to swing up in most runs, but 3 of
+# the 10 hardware-model runs stalled folded from rest for the first 4 s (scripts/recoveries.py);
+# sigma 0.8 swung up all five probed starts, those three included, within 2 s.
 extends: acrobot_robust.yaml
 controller_dt: 0.005
 mppi:
-  sigma: [0.5, 0.5]
+  sigma: [0.8, 0.8]
 model:
   Ir: 6.287203962819607e-05
   b1: 0.001
