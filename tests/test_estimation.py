@@ -326,4 +326,5 @@ def test_robust_hardware_config_plans_with_the_identified_model(robot: str) -> N
     assert cfg.estimator == base.estimator and cfg.estimator.position_gain == 1.0
     assert cfg.identification == base.identification and cfg.identification.enabled
     sigma = {"pendubot": 0.2, "acrobot": 0.8}[robot]  # the acrobot's passive friction
-    assert cfg.mppi == dataclasses.replace(base.mppi, sigma=(sigma, sigma))
+    horizon = {"pendubot": 30, "acrobot": base.mppi.horizon}[robot]
+    assert cfg.mppi == dataclasses.replace(base.mppi, sigma=(sigma, sigma), horizon=horizon)
