@@ -15,7 +15,7 @@ goal:
 - 0.0
 mppi:
   samples: 1024
-  horizon: 20
+  horizon: 30
   mppi_dt: 0.02
   alpha: 1.0
   sigma:
