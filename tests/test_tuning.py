@@ -391,3 +391,35 @@ def test_robustness_and_performance_objectives_score_from_their_stores(tmp_path:
     ran = ev.ran
     assert ev.scores("robustness_v2", [((), 100)], ex) == [rob]  # stored: nothing runs again
     assert ev.scores("performance_v2", [((), 100)], ex) == [perf] and ev.ran == ran
+
+
+def test_a_local_ray_start_that_times_out_is_tried_again(capsys) -> None:
+    """Ray waits a fixed 30 s for its raylet; a busy machine can exceed it. The executor
+    shuts the half-started instance down and tries again, up to RAY_START_ATTEMPTS times;
+    other errors, and a cluster address, are not retried."""
+
+    class FakeRay:
+        def __init__(
+            self, failures: int, message: str = "The current node timed out during startup."
+        ) -> None:
+            self.failures, self.message, self.inits, self.shutdowns = failures, message, 0, 0
+
+        def init(self, **kwargs) -> None:
+            self.inits += 1
+            if self.inits <= self.failures:
+                raise Exception(self.message)
+
+        def shutdown(self) -> None:
+            self.shutdowns += 1
+
+    ray = FakeRay(failures=2)
+    lx._init_ray(ray, {"num_cpus": 2}, local=True)
+    assert (ray.inits, ray.shutdowns) == (3, 2)
+    assert "trying again" in capsys.readouterr().err
+    ray = FakeRay(failures=lx.RAY_START_ATTEMPTS)
+    with pytest.raises(RuntimeError, match="did not start in 3 tries"):
+        lx._init_ray(ray, {}, local=True)
+    for fake, local in ((FakeRay(1, "something else"), True), (FakeRay(1), False)):
+        with pytest.raises(Exception) as err:
+            lx._init_ray(fake, {}, local=local)
+        assert fake.inits == 1 and not isinstance(err.value, RuntimeError)

@@ -30,6 +30,7 @@ import argparse
 import concurrent.futures as cf
 import multiprocessing
 import os
+import sys
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any
 
@@ -176,6 +177,30 @@ class ProcessExecutor(Executor):
         self._pool.shutdown(wait=False, cancel_futures=True)
 
 
+#: Local Ray starts tried before giving up: Ray waits a fixed 30 s for its raylet, which a
+#: machine busy with other runs can exceed (seen with a load average of 10 on 2 cores).
+RAY_START_ATTEMPTS = 3
+
+
+def _init_ray(ray: Any, kwargs: Mapping[str, Any], *, local: bool) -> None:
+    """``ray.init(**kwargs)``; a local start that timed out is shut down and tried again."""
+    for attempt in range(1, RAY_START_ATTEMPTS + 1):
+        try:
+            ray.init(**kwargs)
+            return
+        except Exception as err:  # Ray raises a bare Exception for this
+            if not local or "timed out during startup" not in str(err):
+                raise
+            ray.shutdown()
+            if attempt == RAY_START_ATTEMPTS:
+                raise RuntimeError(
+                    f"a local Ray instance did not start in {RAY_START_ATTEMPTS} tries of Ray's "
+                    "30 s: the machine is too busy; retry when it is quieter, or start Ray "
+                    "yourself (`ray start --head`) and pass --ray-address auto"
+                ) from err
+            print(f"Ray did not start in time (try {attempt}); trying again", file=sys.stderr)
+
+
 class RayExecutor(Executor):
     """One Ray task (one CPU) per call; see the module docstring for ``address``."""
 
@@ -201,7 +226,7 @@ class RayExecutor(Executor):
                 kwargs["num_cpus"] = workers
             else:
                 kwargs["address"] = address
-            ray.init(**kwargs)
+            _init_ray(ray, kwargs, local=address is None)
             self._started = True
         self.slots = max(1, int(ray.cluster_resources().get("CPU", workers)))
         self._env = dict(env or {})
