@@ -433,6 +433,14 @@ def test_recovery_segments_of_a_known_trajectory():
     d = recovery.describe(segs)
     assert d["segments"] == 3 and d["failed"] == 1
     assert d["lost_failed_s"] == pytest.approx(third.lost_s)
+    md = recovery.markdown("pendubot", {"a": segs, "b": [first, second]})
+    assert "| a | 1 | 3 | 1 |" in md and "| b | 1 | 2 | 0 |" in md
+    assert "## a: the states it did not recover from (1)" in md
+    assert "| 7 | 2 | 6.20 | -3.14 | +0.00 | +0.00 | +0.00 | 0.80 | - |" in md
+    # without a failed recovery, the slowest ones, by the time to settle
+    slow = md.split("## b:")[1]
+    assert "Every segment ends up. The 2 slowest recoveries" in slow
+    assert slow.index("| 7 | 1 | 3.20 |") < slow.index("| 7 | 0 | 0.00 |")  # 1.30 s before 1.00
 
 
 def test_recoveries_script_writes_its_table_and_keeps_a_users_file(tiny_copy):

@@ -159,23 +159,38 @@ def markdown(robot: str, per_controller: Mapping[str, Sequence[Segment]]) -> str
     for name, segs in per_controller.items():
         failed = sorted((s for s in segs if not s.recovered), key=lambda s: -s.lost_s)
         lines += ["", f"## {name}: the states it did not recover from ({len(failed)})", ""]
-        if not failed:
-            lines.append("Every segment ends up.")
-            continue
-        lines += [
-            "State where the controller takes over, angles about the upright [rad, rad/s]; "
-            "sorted by the time lost.",
-            "",
-            "| seed | segment | t [s] | q1 - pi | q2 | dq1 | dq2 | to up [s] | lost [s] |",
-            "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-        ]
-        for s in failed:
-            q1, q2, d1, d2 = s.state
-            lines.append(
-                f"| {s.seed} | {s.index} | {s.t_start:.2f} | {q1:+.2f} | {q2:+.2f} | {d1:+.2f} "
-                f"| {d2:+.2f} | {_fmt(s.to_up_s)} | {s.lost_s:.2f} |"
-            )
+        if failed:
+            lines += _state_table(failed, "sorted by the time lost")
+        else:
+            slow = sorted(segs, key=lambda s: -(s.settled_s or 0.0))[:SLOWEST]
+            lines += [
+                f"Every segment ends up. The {len(slow)} slowest recoveries (what bounds the "
+                "uptime when none fails):",
+                "",
+                *_state_table(slow, "sorted by the time to settle"),
+            ]
     return "\n".join(lines) + "\n"
+
+
+#: Segments listed for a controller without a failed recovery.
+SLOWEST = 5
+
+
+def _state_table(segs: Sequence[Segment], order: str) -> list[str]:
+    lines = [
+        f"State where the controller takes over, angles about the upright [rad, rad/s]; {order}.",
+        "",
+        "| seed | segment | t [s] | q1 - pi | q2 | dq1 | dq2 | to up [s] | settled [s] "
+        "| lost [s] |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for s in segs:
+        q1, q2, d1, d2 = s.state
+        lines.append(
+            f"| {s.seed} | {s.index} | {s.t_start:.2f} | {q1:+.2f} | {q2:+.2f} | {d1:+.2f} "
+            f"| {d2:+.2f} | {_fmt(s.to_up_s)} | {_fmt(s.settled_s)} | {s.lost_s:.2f} |"
+        )
+    return lines
 
 
 def plot_worst(
