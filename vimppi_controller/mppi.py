@@ -451,8 +451,8 @@ class Planner:
 def cast_tree(tree: Any, dtype: Any) -> Any:
     """Cast every floating leaf of a pytree to ``dtype`` (as JAX arrays).
 
-    Floating leaves are cast on the host and transferred in one ``device_put`` (a
-    model handed over online costs about 0.3 ms, not one dispatch per leaf).
+    Floating leaves are cast on the host and transferred in one ``device_put``, not one
+    dispatch per leaf (a model identified online is handed over every 0.1 s).
     """
     leaves, treedef = jax.tree_util.tree_flatten(tree)
     host = [np.asarray(leaf) for leaf in leaves]
