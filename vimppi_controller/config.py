@@ -422,13 +422,11 @@ class IdentificationConfig:
                 f"{', '.join(IDENTIFIED_GROUPS)}, "
                 f"got {list(self.parameters)}"
             )
-        for name in (
-            "window", "residual_std", "gate", "prior_relative", "prior_motor",
+        _positive(
+            self, "window", "residual_std", "gate", "prior_relative", "prior_motor",
             "prior_damping", "prior_coulomb", "update_interval",
-        ):  # fmt: skip
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ConfigError(f"identification.{name} must be positive, got {value}")
+            section="identification", finite=True,
+        )  # fmt: skip
         if not (math.isfinite(self.min_speed) and self.min_speed >= 0.0):
             raise ConfigError(
                 f"identification.min_speed must be non-negative, got {self.min_speed}"
@@ -749,11 +747,14 @@ def coerce_value(value: Any, hint: Any, where: str) -> Any:
     raise ConfigError(f"{where}: unsupported value {value!r}")  # pragma: no cover
 
 
-def _positive(obj: Any, *names: str) -> None:
+def _positive(obj: Any, *names: str, section: str = "", finite: bool = False) -> None:
+    """Each of ``obj``'s fields ``names`` is > 0 (and finite with ``finite``); the message
+    names the key as ``section.key`` when ``section`` is given."""
     for name in names:
         value = getattr(obj, name)
-        if not value > 0:
-            raise ConfigError(f"{_yaml_name(name)} must be positive, got {value!r}")
+        if not value > 0 or (finite and not math.isfinite(value)):
+            key = f"{section}.{_yaml_name(name)}" if section else _yaml_name(name)
+            raise ConfigError(f"{key} must be positive, got {value!r}")
 
 
 def _asdict(obj: Any) -> Any:
