@@ -209,15 +209,17 @@ def _number(value: Any, where: str) -> float:
         raise ConfigError(f"{where}: expected a number, got {value!r}") from None
 
 
+def _reject_unknown(raw: Mapping[str, Any], valid: frozenset[str], where: str, what: str) -> None:
+    unknown = sorted(set(raw) - valid)
+    if unknown:
+        raise ConfigError(f"{where}: unknown {what} {unknown}; valid: {', '.join(sorted(valid))}")
+
+
 def parse_param(name: str, raw: Any, where: str, base: Mapping[str, Any]) -> Param:
     """One ``params`` entry -> a ``Param`` (keys and types checked against the config)."""
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{where}: expected a mapping such as {{low: 1, high: 10}}, got {raw!r}")
-    unknown = sorted(set(raw) - _PARAM_KEYS)
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown field(s) {unknown}; valid: {', '.join(sorted(_PARAM_KEYS))}"
-        )
+    _reject_unknown(raw, _PARAM_KEYS, where, "field(s)")
     virtual = raw.get("virtual", False)
     if not isinstance(virtual, bool):
         raise ConfigError(f"{where}: virtual must be true or false, got {virtual!r}")
@@ -325,11 +327,7 @@ def load_space(
         name = str(path)
     if not isinstance(data, dict):
         raise ConfigError(f"{name}: expected a mapping with params at the top level")
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise ConfigError(
-            f"{name}: unknown key(s) {unknown}; valid: {', '.join(sorted(_TOP_KEYS))}"
-        )
+    _reject_unknown(data, _TOP_KEYS, name, "key(s)")
     file_robot = data.get("robot")
     if robot is None:
         robot = file_robot
