@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         if md_path.is_file() and not args.force and not md_path.read_text().startswith(MARK):
             parser.error(f"{md_path} was not written by this command: pass --force to replace it")
         per: dict[str, list[recovery.Segment]] = {}
-        trajectories: dict[tuple[str, int], object] = {}
+        trajectories: dict[tuple[str, int], Path] = {}
         missing = 0
         for name, runs in stored.items():
             for run in runs:
@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
                 if path is None:
                     missing += 1
                     continue
-                per.setdefault(name, []).extend(recovery.run_segments(run.path, run.run, path))
+                per.setdefault(name, []).extend(recovery.run_segments(run.run, path))
                 trajectories[(name, run.seed)] = path
         if not per:
             print(f"{robot}: no stored trajectories under {rdir / lb.DATA_DIR}", file=sys.stderr)

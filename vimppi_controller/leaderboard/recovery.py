@@ -100,7 +100,7 @@ def segments(
     return out
 
 
-def run_segments(run_dir: str | Path, run: Mapping[str, Any], trajectory: Path) -> list[Segment]:
+def run_segments(run: Mapping[str, Any], trajectory: Path) -> list[Segment]:
     """The segments of a stored leaderboard run (``run``: its ``run.json``)."""
     data = read_csv(trajectory)
     t_final = float(run["t_final"])
