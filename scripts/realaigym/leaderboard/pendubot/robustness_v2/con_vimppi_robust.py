@@ -11,8 +11,9 @@ benchmarker writes ``data/<name>/benchmark_results.pkl`` and ``scores.yml``; at 
 the 722 runs take hours, so ``VIMPPI_OVERRIDES=samples=1024`` (what this project's committed
 robustness runs use) is the practical choice. The controller is this project's
 ``vimppi-robust``: ``configs/pendubot_robust.yaml``, VIMPPI for the swing-up, an LQR holding the
-top, a model observer on the measured velocities and an online estimate and compensation of
-the measurement delay (the project's ``results/robustness_v2/README.md``). It needs this
+top, a model observer on the measured velocities, an online estimate and compensation of
+the measurement delay and an online identification of the model (the project's
+``results/robustness_v2/README.md``). It needs this
 project in the same environment; ``VIMPPI_CONFIG`` and ``VIMPPI_OVERRIDES`` change its settings.
 """
 
