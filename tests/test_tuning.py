@@ -388,6 +388,9 @@ def test_robustness_and_performance_objectives_score_from_their_stores(tmp_path:
     scores = json.loads((ev.store_for(()) / "performance_seed_100" / "pendubot" / "data" / "tuned"
                          / "scores.json").read_text())  # fmt: skip
     assert perf == scores["realai_score"]
+    cpu = json.loads((ev.store_for(()) / "performance_seed_100" / "pendubot" / "data" / "tuned"
+                      / "run.json").read_text())["episode_cpu_s"]  # fmt: skip
+    assert cpu > 0.0 and ev.cpu_s >= cpu  # the swing-up's CPU time counts in the report
     ran = ev.ran
     assert ev.scores("robustness_v2", [((), 100)], ex) == [rob]  # stored: nothing runs again
     assert ev.scores("performance_v2", [((), 100)], ex) == [perf] and ev.ran == ran

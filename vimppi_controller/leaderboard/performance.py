@@ -125,7 +125,9 @@ def execute(
     controller = ctrl.spec.build(robot)
     controller.init()
     compile_s = time.perf_counter() - wall0
+    cpu0 = time.process_time()
     res, scores = pf.run_performance(controller, robot)
+    episode_cpu_s = time.process_time() - cpu0
     csv_path = write_csv(tmp / lb.CSV_FILE, res.T, res.X, res.U)
     with csv_path.open("rb") as src, gzip.open(tmp / (lb.CSV_FILE + ".gz"), "wb", 9) as dst:
         shutil.copyfileobj(src, dst)
@@ -159,13 +161,14 @@ def execute(
         "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "compile_s": compile_s,
         "episode_wall_s": res.wall_s,
+        "episode_cpu_s": episode_cpu_s,
         "steps": len(res.U),
     }
     (tmp / lb.RUN_FILE).write_text(json.dumps(run, indent=1, default=str) + "\n")
     if final.exists():
         shutil.rmtree(final)
     os.replace(tmp, final)
-    return record
+    return {**record, "episode_cpu_s": episode_cpu_s}
 
 
 def write_summary(

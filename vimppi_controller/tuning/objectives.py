@@ -216,11 +216,12 @@ class Evaluator:
                 raise self._stale_error(f"{p.stale[0][0]} in {out}", p.stale[0][1])
             todo += [(str(out), *item) for item in p.todo if (str(out), *item) not in todo]
             folders.append(lp.data_dir(out, self.robot, _LABEL))
-        for args, _, err in executor.map_unordered(lp.execute, todo):
+        for args, rec, err in executor.map_unordered(lp.execute, todo):
             if err is not None:
                 raise RuntimeError(f"performance run {args[0]} failed: {type(err).__name__}: {err}")
             with self._lock:
                 self.ran += 1
+                self.cpu_s += float(rec.get("episode_cpu_s") or 0.0)
         return [
             float(json.loads((f / lb.SCORES_FILE).read_text())["realai_score"]) for f in folders
         ]
