@@ -426,3 +426,41 @@ def test_a_local_ray_start_that_times_out_is_tried_again(capsys) -> None:
         with pytest.raises(Exception) as err:
             lx._init_ray(fake, {}, local=local)
         assert fake.inits == 1 and not isinstance(err.value, RuntimeError)
+
+
+def test_a_study_folder_stays_its_study_when_copied_or_committed(tmp_path: Path) -> None:
+    """The manifest names the folder's own ``study.db`` by name, so a copy, a clone or a
+    moved folder resumes; a committed folder without a manifest is recognised by its
+    ``study.db``; another study's folder is still refused."""
+    import shutil
+
+    optuna = pytest.importorskip("optuna")
+    from vimppi_controller.tuning import study as tst
+
+    first = tmp_path / "a" / "study_x"
+    tst.check_out(first, "s", tst.default_storage(first), force=False)
+    assert json.loads((first / tst.MANIFEST).read_text()) == {"study": "s", "storage": "study.db"}
+    optuna.create_study(study_name="s", storage=tst.default_storage(first))
+    (first / "summary.md").write_text("report\n")
+    copied = tmp_path / "b" / "study_x"
+    shutil.copytree(first, copied)
+    tst.check_out(copied, "s", tst.default_storage(copied), force=False)  # a copy resumes
+    with pytest.raises(FileExistsError, match="holds the study 's'"):
+        tst.check_out(copied, "other", tst.default_storage(copied), force=False)
+    # a manifest of an earlier version recorded the absolute URL of where the folder was
+    legacy = {"study": "s", "storage": tst.default_storage(first)}
+    (copied / tst.MANIFEST).write_text(json.dumps(legacy))
+    tst.check_out(copied, "s", tst.default_storage(copied), force=False)
+    with pytest.raises(FileExistsError, match="holds the study"):
+        tst.check_out(copied, "s", "sqlite:////elsewhere/study.db", force=False)
+    # committed without its manifest: the study.db says whose folder it is
+    (copied / tst.MANIFEST).unlink()
+    tst.check_out(copied, "s", tst.default_storage(copied), force=False)
+    (copied / tst.MANIFEST).unlink()
+    with pytest.raises(FileExistsError, match=r"holds the studies \['s'\]"):
+        tst.check_out(copied, "other", tst.default_storage(copied), force=False)
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / "notes.txt").write_text("mine\n")
+    with pytest.raises(FileExistsError, match="not a tuning folder"):
+        tst.check_out(plain, "s", tst.default_storage(plain), force=False)

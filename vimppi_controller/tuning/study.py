@@ -333,22 +333,51 @@ def shipped(result: Mapping[str, Any], z: float = 2.0) -> bool:
 # ---------------------------------------------------------------------------
 
 
+def _manifest_storage(out: Path, storage: str) -> str:
+    """The storage as the manifest records it: the folder's own ``study.db`` by its name
+    (so that a copied, moved or cloned folder stays this study's), any other URL as given."""
+    return STUDY_DB if storage == default_storage(out) else storage
+
+
+def _same_storage(out: Path, recorded: Any, storage: str) -> bool:
+    """Whether a manifest's storage is ``storage``; an absolute URL of a ``study.db`` in a
+    folder of this name (a manifest written before the folder moved) is the folder's own."""
+    if recorded == _manifest_storage(out, storage):
+        return True
+    own = storage == default_storage(out)
+    moved = str(recorded).startswith("sqlite:///") and Path(str(recorded)[10:]).parts[-2:] == (
+        out.resolve().name,
+        STUDY_DB,
+    )
+    return own and moved
+
+
 def check_out(out: Path, study: str, storage: str, force: bool) -> None:
-    """``DIR`` must be new, or this study's (its ``tune.json``), unless ``force``."""
+    """``DIR`` must be new, or this study's (its ``tune.json``, or its ``study.db`` where a
+    committed folder has no manifest), unless ``force``."""
     manifest = out / MANIFEST
     if manifest.is_file():
         info = json.loads(manifest.read_text())
-        if (info.get("study"), info.get("storage")) != (study, storage) and not force:
+        same = info.get("study") == study and _same_storage(out, info.get("storage"), storage)
+        if not same and not force:
             raise FileExistsError(
                 f"{out} holds the study {info.get('study')!r} ({info.get('storage')}): "
                 "choose another --out, the same --study/--storage, or pass --force"
             )
     elif out.is_dir() and any(p.name != STUDY_DB for p in out.iterdir()) and not force:
-        raise FileExistsError(
-            f"{out} exists and is not a tuning folder: choose another --out or pass --force"
-        )
+        if not (out / STUDY_DB).is_file():
+            raise FileExistsError(
+                f"{out} exists and is not a tuning folder: choose another --out or pass --force"
+            )
+        held = require_optuna().get_all_study_names(default_storage(out))
+        if study not in held:
+            raise FileExistsError(
+                f"{out} holds the studies {held} in its {STUDY_DB}, not {study!r}: choose "
+                "another --out, the same --study, or pass --force"
+            )
     out.mkdir(parents=True, exist_ok=True)
-    manifest.write_text(json.dumps({"study": study, "storage": storage}, indent=1) + "\n")
+    record = {"study": study, "storage": _manifest_storage(out, storage)}
+    manifest.write_text(json.dumps(record, indent=1) + "\n")
 
 
 def write_plots(study: Any, out: Path, objectives: Sequence[str]) -> dict[str, str]:
