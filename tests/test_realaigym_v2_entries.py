@@ -29,7 +29,11 @@ def test_every_robot_and_leaderboard_has_both_entries() -> None:
         for robot in ("pendubot", "acrobot")
         for board in COMMANDS
         for name in ("vimppi", "vimppi_ar_eapo")
-    } | {(robot, "robustness_v2", "con_vimppi_robust") for robot in ("pendubot", "acrobot")}
+    } | {
+        (robot, board, f"con_vimppi_{variant}")
+        for robot in ("pendubot", "acrobot")
+        for board, variant in (("robustness_v2", "robust"), ("simulation_v2", "efficient"))
+    }
 
 
 @pytest.mark.parametrize("path", ENTRIES, ids=lambda p: "/".join(p.parts[-3:]))
@@ -45,7 +49,8 @@ def test_entry_names_its_robot_its_readme_and_its_command(path: Path) -> None:
         and isinstance(n.targets[0], ast.Name)
         and isinstance(n.value, ast.Constant)
     }
-    config = f"{robot}_robust" if path.stem.endswith("_robust") else robot
+    variant = path.stem.rsplit("_", 1)[-1]
+    config = f"{robot}_{variant}" if variant in ("robust", "efficient") else robot
     assert consts["ROBOT"] == robot and consts["DEFAULT_CONFIG"] == config
     assert (path.parent / "readmes" / f"{path.stem[len('con_') :]}.md").is_file()
     if "ar_eapo" in path.stem:
@@ -84,3 +89,19 @@ def test_robust_entry_is_the_robust_controller(monkeypatch: pytest.MonkeyPatch) 
     assert rb.run_robustness(entry.controller, "pendubot", run).steps == 5000
     stats = entry.controller.stats()
     assert stats["calls"] == 5000 and 0.0 <= stats["estimated_delay_s"] <= 0.05
+
+
+@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
+def test_efficient_entry_is_the_tuned_controller(
+    robot: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``con_vimppi_efficient.py`` builds ``vimppi-efficient``: the tuned config, which
+    differs from Table I and holds the top with the LQR."""
+    monkeypatch.setenv("VIMPPI_OVERRIDES", "samples=64")
+    path = BASE / robot / "simulation_v2" / "con_vimppi_efficient.py"
+    entry = load_script(path, f"con_vimppi_efficient_{robot}")
+    assert entry.name == "vimppi_efficient"
+    cfg = entry.controller.config
+    assert cfg == load_config(f"{robot}_efficient", overrides=["samples=64"])
+    assert cfg != load_config(robot, overrides=["samples=64"])
+    assert cfg.robot == robot and cfg.stabilizer.name == "lqr"

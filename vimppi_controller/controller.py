@@ -520,3 +520,13 @@ def make_vimppi_robust(robot: str, *, config: str | None = None, **kw: Any) -> V
     compensates a measurement delay (issue 12, ``results/robustness_v2/README.md``).
     """
     return build_vimppi(robot, "vimppi", config=config or f"{robot}_robust", **kw)
+
+
+def make_vimppi_efficient(robot: str, *, config: str | None = None, **kw: Any) -> VIMPPIController:
+    """``vimppi-efficient``: the robot's configuration ``configs/<robot>_efficient.yaml``.
+
+    Table I tuned for the performance leaderboard (simulation_v2's RealAI score: swing-up
+    time, energy, torque cost, torque smoothness, velocity cost) by ``scripts/tune.py``
+    (``results/tuning/<robot>_performance/``): a gentle swing-up, an LQR holding the top.
+    """
+    return build_vimppi(robot, "vimppi", config=config or f"{robot}_efficient", **kw)

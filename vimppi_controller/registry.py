@@ -27,6 +27,7 @@ CONTROLLERS: dict[str, str] = {
     "vimppi-ar-eapo": "vimppi_controller.controller:make_vimppi_ar_eapo",
     "imppi-ar-eapo": "vimppi_controller.controller:make_imppi_ar_eapo",
     "vimppi-robust": "vimppi_controller.controller:make_vimppi_robust",
+    "vimppi-efficient": "vimppi_controller.controller:make_vimppi_efficient",
     "ar-eapo": "ar_eapo_policy.controller:make_ar_eapo_controller",
 }
 
