@@ -342,14 +342,10 @@ def _manifest_storage(out: Path, storage: str) -> str:
 def _same_storage(out: Path, recorded: Any, storage: str) -> bool:
     """Whether a manifest's storage is ``storage``; an absolute URL of a ``study.db`` in a
     folder of this name (a manifest written before the folder moved) is the folder's own."""
-    if recorded == _manifest_storage(out, storage):
-        return True
-    own = storage == default_storage(out)
-    moved = str(recorded).startswith("sqlite:///") and Path(str(recorded)[10:]).parts[-2:] == (
-        out.resolve().name,
-        STUDY_DB,
-    )
-    return own and moved
+    rec = str(recorded)
+    here = Path(rec.removeprefix("sqlite:///")).parts[-2:] == (out.resolve().name, STUDY_DB)
+    legacy = rec.startswith("sqlite:///") and here
+    return (STUDY_DB if legacy else rec) == _manifest_storage(out, storage)
 
 
 def check_out(out: Path, study: str, storage: str, force: bool) -> None:
