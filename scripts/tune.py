@@ -282,6 +282,7 @@ def _main(argv: list[str] | None) -> int:
             if args.report_only:
                 ex = None
             else:
+                tst.record_command(study, lb.python_command())
                 ex = lx.make_executor(args.executor, workers, env, args.ray_address)
                 _ACTIVE.append(ex)
             try:
@@ -334,6 +335,7 @@ def _main(argv: list[str] | None) -> int:
             plots=not args.no_plots,
             evaluator=evaluator,
             wall_s=clock(),
+            report_only=args.report_only,
         )
     print(f"report {files['md']}" + (f", config {files['config']}" if "config" in files else ""))
     if held is not None:

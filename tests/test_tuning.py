@@ -329,6 +329,40 @@ def test_multi_objective_report_lists_the_pareto_front(tmp_path: Path) -> None:
     assert "NOT SHIPPED" in text and yaml.safe_load(text)["mppi"]["sigma"] == [0.1, 0.1]
 
 
+def test_the_report_names_the_commands_that_ran_the_study_not_a_report_only_one(
+    tmp_path: Path,
+) -> None:
+    from optuna.distributions import CategoricalDistribution
+    from optuna.trial import create_trial
+
+    from vimppi_controller.tuning import study as tst
+
+    space = tspace.load_space(_space(**{"mppi.sigma": {"choices": [0.1, 0.2]}}))
+    study = optuna.create_study(direction="maximize")
+    dist = {"mppi.sigma": CategoricalDistribution([0.1, 0.2])}
+    study.add_trial(create_trial(params={"mppi.sigma": 0.1}, distributions=dist, value=1.0,
+                                 user_attrs={"overrides": space.overrides({"mppi.sigma": 0.1})}))
+    settings = tst.StudySettings("acrobot", "vimppi", ("simulation_v3",), (100,), 1.0,
+                                 tst.space_sha256(space), space.fixed, "quick")  # fmt: skip
+
+    def head(command: str, report_only: bool) -> str:
+        files = tst.write_report(tmp_path, study, space, settings, command=command, held=None,
+                                 heldout_seeds=[0], z=2.0, plots=False,
+                                 report_only=report_only)  # fmt: skip
+        return files["md"].read_text().split("## Trials")[0]
+
+    # a study from before commands were recorded: the report's own command, as before
+    assert "Command: `tune --report-only`" in head("tune --report-only", True)
+    tst.record_command(study, "tune --trials 4")
+    tst.record_command(study, "tune --trials 4")  # the same command again: listed once
+    md = head("tune --report-only", True)
+    assert "Command: `tune --trials 4`" in md and "Report written by `tune --report-only`" in md
+    tst.record_command(study, "tune --trials 8")
+    md = head("tune --trials 8", False)
+    assert "- `tune --trials 4`\n- `tune --trials 8`" in md and "Report written" not in md
+    assert study.user_attrs["commands"] == ["tune --trials 4", "tune --trials 8"]
+
+
 class _ScoresBySigma:
     """An evaluator stand-in: the score of a configuration is a function of its sigma."""
 

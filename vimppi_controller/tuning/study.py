@@ -173,6 +173,14 @@ def open_study(
     return study
 
 
+def record_command(study: Any, command: str) -> None:
+    """Append ``command`` to the study's ``commands`` (the commands that ran its trials or
+    its held-out check, listed by the report), unless it is already the last one."""
+    commands = list(study.user_attrs.get("commands", []))
+    if not commands or commands[-1] != command:
+        study.set_user_attr("commands", [*commands, command])
+
+
 def finished(study: Any) -> list[Any]:
     import optuna
 
@@ -437,8 +445,12 @@ def write_report(
     plots: bool = True,
     evaluator: Evaluator | None = None,
     wall_s: float = 0.0,
+    report_only: bool = False,
 ) -> dict[str, Path]:
     """``summary.md``, ``trials.csv``, ``heldout.json``, the plots and the best config's YAML.
+
+    ``command`` wrote the report; the commands that ran the study (``record_command``) head
+    it, and ``report_only`` says that ``command`` ran nothing (no "this command" line).
 
     The best config is ``tuned.yaml`` when it beat its base on the held-out seeds,
     ``candidate.yaml`` (not shipped) otherwise or before the held-out runs.
@@ -462,7 +474,7 @@ def write_report(
     md = [
         f"# Tuning study `{study.study_name}`: {settings.controller} on the {settings.robot}",
         "",
-        f"Command: `{command}`",
+        *_commands_text(study, command, report_only),
         "",
         f"- search space: `{space.path}` ({len(space.params)} parameters)"
         + (f": {space.description}" if space.description else ""),
@@ -479,7 +491,7 @@ def write_report(
         f"{state[optuna.trial.TrialState.FAIL]} failed, "
         f"{state[optuna.trial.TrialState.RUNNING]} running",
     ]
-    if evaluator is not None:
+    if evaluator is not None and not report_only:
         md.append(
             f"- this command: {evaluator.ran} runs executed ({evaluator.cpu_s / 60:.1f} CPU min "
             f"in the episodes)"
@@ -595,6 +607,22 @@ def write_report(
     files["md"] = out / "summary.md"
     files["md"].write_text("\n".join(md) + "\n")
     return files
+
+
+def _commands_text(study: Any, command: str, report_only: bool) -> list[str]:
+    """The report's head: the commands that ran the study, and the one that wrote a report
+    without running anything."""
+    ran = list(study.user_attrs.get("commands", []))
+    if not ran:  # a study made before commands were recorded
+        return [f"Command: `{command}`"]
+    lines = (
+        [f"Command: `{ran[0]}`"]
+        if len(ran) == 1
+        else ["Commands, in the order they ran:", ""] + [f"- `{c}`" for c in ran]
+    )
+    if report_only and command not in ran:
+        lines += ["", f"Report written by `{command}`."]
+    return lines
 
 
 def _seeds_text(seeds: Sequence[int]) -> str:
