@@ -48,35 +48,25 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-try:  # a checkout (scripts/) or an install (vimppi_controller.cli)
-    from scripts.benchmark_controller import (
-        BASELINE,
-        _fmt,
-        _row,
-        blocking,
-        load_states,
-        machine,
-        make_controller,
-        realistic_inputs,
-        time_round_robin,
-    )
-except ImportError:  # pragma: no cover
-    from vimppi_controller.cli.benchmark_controller import (
-        BASELINE,
-        _fmt,
-        _row,
-        blocking,
-        load_states,
-        machine,
-        make_controller,
-        realistic_inputs,
-        time_round_robin,
-    )
 from vimppi_controller import fastmath, integrators, noise
+from vimppi_controller.benchmarking import (
+    BASELINE,
+    blocking,
+    cell,
+    find_row,
+    load_states,
+    machine,
+    make_controller,
+    realistic_inputs,
+    time_round_robin,
+)
 from vimppi_controller.mppi import Planner
 
 REPO = Path(__file__).resolve().parents[1]
-BENCHMARK = REPO / "scripts" / "benchmark_controller.py"
+#: Where the recorded swing-ups live (``../shared/reference`` next to the checkout).
+REFERENCE_DIR = REPO.parent / "shared" / "reference"
+#: The benchmark script beside this one (a checkout's scripts/, an install's cli/).
+BENCHMARK = Path(__file__).resolve().parent / "benchmark_controller.py"
 DEFAULT_OUT = "results/controller_experiments.md"
 
 #: Child-process settings tried by the profile: name -> (description, env changes).
@@ -591,7 +581,7 @@ def env_experiments(args: argparse.Namespace, progress: bool) -> dict[str, Any]:
             continue
 
         def stat(rows: list[dict[str, Any]], integ_: str, key: str) -> float:
-            return _row(rows, args.profile_samples, integ_)[key]
+            return find_row(rows, args.profile_samples, integ_)[key]
 
         med = statistics.median
         entry.update(
@@ -691,7 +681,7 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         L.append(
             f"| {row['description']} | {row['ms']:.3f} | {row['min_ms']:.3f} | "
             f"{row['cpu_ms']:.3f} | {row['vs_current']:.2f} | {row['cpu_vs_current']:.2f} | "
-            f"{_fmt(row['max_abs_diff'], '.1e')} |"
+            f"{cell(row['max_abs_diff'], '.1e')} |"
         )
     tr, te = prof["transcendentals_ms"], prof["transcendentals_max_error"]
     L += [
@@ -779,8 +769,8 @@ def _env_markdown(env: dict[str, Any]) -> list[str]:
             f"| {entry['description']} | {entry['main_ms']:.2f} | {entry['main_p10_ms']:.2f} | "
             f"{entry['main_cpu_ms']:.2f} | {entry['euler_p10_ms']:.2f} | "
             f"{entry['euler_cpu_ms']:.2f} | {entry['ratio_to_euler']:.2f} | "
-            f"{_fmt(entry.get('speedup_p10'))} | {_fmt(entry.get('speedup_median'))} | "
-            f"{_fmt(entry.get('speedup_cpu'))} | {entry['probe_ms']:.2f} | {entry['runs']} |"
+            f"{cell(entry.get('speedup_p10'))} | {cell(entry.get('speedup_median'))} | "
+            f"{cell(entry.get('speedup_cpu'))} | {entry['probe_ms']:.2f} | {entry['runs']} |"
         )
     return L
 
@@ -833,11 +823,11 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     progress = not args.no_progress
-    states, _ = load_states(args.robot, args.states, args.start_time)
+    states, _ = load_states(args.robot, args.states, args.start_time, REFERENCE_DIR)
     result: dict[str, Any] = {
         "command": "python scripts/controller_experiments.py "
         + shlex.join(list(argv) if argv is not None else sys.argv[1:]),
-        "machine": machine(),
+        "machine": machine(REPO),
         "load_average": [round(v, 2) for v in os.getloadavg()],
         "date": dt_.datetime.now(dt_.timezone.utc).isoformat(timespec="seconds"),
         "experiments": experiments(

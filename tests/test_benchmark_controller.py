@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 from conftest import load_script, shared_file
 
+from vimppi_controller import benchmarking as bm
+
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_controller.py"
 
 
@@ -176,24 +178,23 @@ def test_upstream_latency_is_a_stored_reference_with_its_machine() -> None:
     assert "faster" not in text
 
 
-def test_states(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+def test_states(tmp_path: Path) -> None:
     path = shared_file("reference", "pendubot_ar_eapo_seed0_sim_swingup.csv.gz")
-    X, source = bench.load_states("pendubot", None, 1.0)
+    X, source = bm.load_states("pendubot", None, 1.0, bench.REFERENCE_DIR)
     assert path.name in source and X.shape == (29500, 4)
-    monkeypatch.setattr(bench, "REFERENCE_DIR", tmp_path)
-    X, source = bench.load_states("pendubot", None, 0.0)
+    X, source = bm.load_states("pendubot", None, 0.0, tmp_path)  # no recording there
     assert "random" in source and X.shape[1] == 4 and np.all(np.isfinite(X))
     with pytest.raises(SystemExit, match="no such file"):
-        bench.load_states("pendubot", str(tmp_path / "missing.csv"), 0.0)
+        bm.load_states("pendubot", str(tmp_path / "missing.csv"), 0.0, tmp_path)
 
 
 def test_variants_parse_and_bad_ones_say_how():
-    assert bench.parse_variants(["k5=noise_knots=5,noise_interpolation=cubic"]) == {
+    assert bm.parse_variants(["k5=noise_knots=5,noise_interpolation=cubic"]) == {
         "k5": ("noise_knots=5", "noise_interpolation=cubic")
     }
     for bad in ("k5", "k5=", "=noise_knots=5", "k5=noise_knots"):
         with pytest.raises(ValueError, match="NAME=KEY=VALUE"):
-            bench.parse_variants([bad])
+            bm.parse_variants([bad])
     with pytest.raises(SystemExit):
         bench.parse_args(["--variant", "oops", "--no-write"])
 
@@ -229,12 +230,12 @@ def test_baseline_and_variant_rows(tmp_path: Path) -> None:
 def test_baseline_must_be_a_folder_or_revision(tmp_path: Path) -> None:
     with (
         pytest.raises(SystemExit, match="neither a folder nor a git revision"),
-        bench.baseline_checkout("no-such-revision-xyz"),
+        bm.baseline_checkout("no-such-revision-xyz", bench.REPO),
     ):
         pass
     with (
         pytest.raises(SystemExit, match="no vimppi_controller"),
-        bench.baseline_checkout(str(tmp_path)),
+        bm.baseline_checkout(str(tmp_path), bench.REPO),
     ):
         pass
 

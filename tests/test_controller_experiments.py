@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from conftest import load_script
 
+from vimppi_controller import benchmarking as bm
 from vimppi_controller.controller import build_vimppi
 
-bench = load_script(Path(__file__).resolve().parents[1] / "scripts" / "benchmark_controller.py")
 exps = load_script(Path(__file__).resolve().parents[1] / "scripts" / "controller_experiments.py")
 
 
@@ -41,9 +41,9 @@ def test_make_rollout_chunks_match_planner() -> None:
 @pytest.fixture(scope="module")
 def realistic() -> tuple:
     """A 64 x 20 variational controller after a few replayed calls, and its next samples."""
-    ctrl = bench.make_controller("pendubot", 64, 20, "variational")
-    states, _ = bench.load_states("pendubot", None, 1.0)
-    _, x, _, key = bench.realistic_inputs(ctrl, states, 3)
+    ctrl = bm.make_controller("pendubot", 64, 20, "variational")
+    states, _ = bm.load_states("pendubot", None, 1.0, exps.REFERENCE_DIR)
+    _, x, _, key = bm.realistic_inputs(ctrl, states, 3)
     V, _ = ctrl.planner.sample(ctrl.params, key, ctrl.state.U)
     return ctrl, x, V
 

@@ -340,8 +340,14 @@ def test_the_report_names_the_commands_that_ran_the_study_not_a_report_only_one(
     space = tspace.load_space(_space(**{"mppi.sigma": {"choices": [0.1, 0.2]}}))
     study = optuna.create_study(direction="maximize")
     dist = {"mppi.sigma": CategoricalDistribution([0.1, 0.2])}
-    study.add_trial(create_trial(params={"mppi.sigma": 0.1}, distributions=dist, value=1.0,
-                                 user_attrs={"overrides": space.overrides({"mppi.sigma": 0.1})}))
+    study.add_trial(
+        create_trial(
+            params={"mppi.sigma": 0.1},
+            distributions=dist,
+            value=1.0,
+            user_attrs={"overrides": space.overrides({"mppi.sigma": 0.1})},
+        )
+    )
     settings = tst.StudySettings("acrobot", "vimppi", ("simulation_v3",), (100,), 1.0,
                                  tst.space_sha256(space), space.fixed, "quick")  # fmt: skip
 
