@@ -103,3 +103,79 @@ def test_knot_noise_controller_runs_within_limits():
     for i in range(5):
         u = c.get_control_output(np.array([0.1, 0.0, 0.0, 0.0]), 0.002 * i)
         assert abs(u[0]) <= 6.0 and u[1] == 0.0
+
+
+def _bank_controller(m: int = 4, seed: int = 0) -> VIMPPIController:
+    cfg = load_config(
+        robot="pendubot",
+        overrides=["samples=32", "horizon=5", f"noise_bank={m}", f"seed={seed}"],
+    )
+    c = VIMPPIController(cfg)
+    c.init()
+    return c
+
+
+def test_noise_bank_config_is_checked_and_left_out_of_the_default_fingerprint():
+    assert "noise_bank" not in load_config(robot="pendubot").to_dict()["mppi"]
+    assert (
+        load_config(robot="pendubot", overrides=["noise_bank=8"]).to_dict()["mppi"]["noise_bank"]
+        == 8
+    )
+    for bad in (1, -2):
+        with pytest.raises(ConfigError, match=r"mppi.noise_bank must be 0 .* or at least 2"):
+            load_config(robot="pendubot", overrides=[f"noise_bank={bad}"])
+
+
+def test_noise_bank_reads_a_signed_contiguous_stretch_of_the_bank():
+    c = _bank_controller(m=4)
+    per_call, chunk, length = c.planner.bank_layout()
+    assert (per_call, chunk, length) == (5 * 32, 40, 640)  # 16 chunks: 4 calls' worth
+    bank = np.asarray(c.state.bank)
+    assert bank.shape == (length,) and abs(bank.mean()) < 0.15 and 0.85 < bank.std() < 1.15
+    signs = set()
+    for seed in range(12):
+        eps = np.asarray(c.planner.bank_noise(c.state.bank, jax.random.PRNGKey(seed)))
+        assert eps.shape == (5, 1, 32)
+        flat = eps.ravel()
+        hits = [
+            (o, s)
+            for o in range(length - per_call + 1)
+            for s in (1.0, -1.0)
+            if np.array_equal(flat, s * bank[o : o + per_call])
+        ]
+        assert len(hits) == 1, seed  # one offset and sign: the call's normals are the bank's
+        signs.add(hits[0][1])
+    assert signs == {1.0, -1.0}
+
+
+def test_noise_bank_redraws_one_rotating_chunk_per_call_and_is_seeded():
+    c = _bank_controller(m=4)
+    chunk = c.planner.bank_layout()[1]
+    x = np.array([0.1, 0.0, 0.0, 0.0])
+    first = np.asarray(c.state.bank)
+    for i in range(18):  # past one full turn of the 16 chunks
+        before = np.asarray(c.state.bank)
+        c.get_control_output(x, 0.002 * i)
+        after = np.asarray(c.state.bank)
+        changed = np.flatnonzero(before != after)
+        start = (i % 16) * chunk
+        assert changed.min() >= start and changed.max() < start + chunk, i
+        assert len(changed) > 0.9 * chunk
+    same = _bank_controller(m=4)
+    other = _bank_controller(m=4, seed=1)
+    assert np.array_equal(np.asarray(same.state.bank), first)
+    assert not np.array_equal(np.asarray(other.state.bank), first)
+    twin = _bank_controller(m=4)
+    assert [same.get_control_output(x, 0.002 * i)[0] for i in range(4)] == [
+        twin.get_control_output(x, 0.002 * i)[0] for i in range(4)
+    ]
+    c.reset()  # a reset draws the seed's bank again
+    assert np.array_equal(np.asarray(c.state.bank), first)
+
+
+def test_a_planner_with_a_bank_needs_the_bank():
+    c = _bank_controller(m=2)
+    with pytest.raises(ValueError, match="pass the state's bank"):
+        c.planner.sample(c.params, jax.random.PRNGKey(0), c.state.U)
+    with pytest.raises(ValueError, match="noise_bank must be 0"):
+        Planner(samples=4, horizon=3, mppi_dt=0.02, actuated=(0,), noise_bank=1)

@@ -582,12 +582,12 @@ def profile(
     cost = jax.jit(costs.trajectory_cost)
     update = jax.jit(planner.update)
     predict = jax.jit(planner.predict)
-    V, dV = sample(params, key, U0)
+    V, dV = sample(params, key, U0, state.bank)
     xs = rollout(model, x, V)
     S = cost(params.cost, xs, U0, V)
 
     pieces = {
-        "sample": blocking(sample, params, key, U0),
+        "sample": blocking(sample, params, key, U0, state.bank),
         "rollout": blocking(rollout, model, x, V),
         "cost": blocking(cost, params.cost, xs, U0, V),
         "update": blocking(update, params, S, dV, U0),

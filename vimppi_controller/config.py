@@ -113,6 +113,10 @@ class MPPIConfig:
             ``linear`` or ``cubic``), as hydrax's spline MPPI: ``horizon / n`` times
             fewer normals and smoother perturbations, another sampling distribution
             (README, tuning hints).
+        noise_bank: 0 (default, the paper): every call draws its normals. ``m`` (2 or
+            more): a bank of ``m`` calls' normals, read at a random offset and sign, of
+            which ``1 / m`` of a call's worth is redrawn per call: ``m`` times fewer
+            normals per call, consecutive calls sharing about ``1 / m`` of them.
         smoothing_window: moving-average window applied to the update (1: none).
         rollout_unroll: horizon steps per rollout-loop iteration (0: the whole
             horizon, fastest on CPU at a few seconds more compile time).
@@ -139,6 +143,7 @@ class MPPIConfig:
     trig: str = "poly"
     noise_knots: int = 0
     noise_interpolation: str = "linear"
+    noise_bank: int = 0
     smoothing_window: int = 1
     rollout_unroll: int = 0
     seed: int = 0
@@ -180,6 +185,11 @@ class MPPIConfig:
             raise ConfigError(
                 "mppi.noise_knots must be 0 (noise on every step) or between 2 and the horizon "
                 f"({self.horizon}), got {self.noise_knots}"
+            )
+        if self.noise_bank < 0 or self.noise_bank == 1:
+            raise ConfigError(
+                "mppi.noise_bank must be 0 (every call draws its noise) or at least 2 (a bank "
+                f"of that many calls' normals), got {self.noise_bank}"
             )
         if self.noise_interpolation not in INTERPOLATIONS:
             raise ConfigError(
@@ -573,7 +583,14 @@ _SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = (
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.
 _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
-    "mppi": ("ess_target", "lambda_min", "lambda_max", "noise_knots", "noise_interpolation"),
+    "mppi": (
+        "ess_target",
+        "lambda_min",
+        "lambda_max",
+        "noise_knots",
+        "noise_interpolation",
+        "noise_bank",
+    ),
     "estimator": ("position_gain",),
 }
 

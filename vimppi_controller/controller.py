@@ -98,6 +98,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             adaptive_temperature=m.ess_target > 0.0,
             noise_knots=m.noise_knots,
             noise_interpolation=m.noise_interpolation,
+            noise_bank=m.noise_bank,
             forecast=False,  # get_forecast() predicts on demand
         )
         #: per-sample model draws {key: (scale (K,), offset (K,))}, {} when off

@@ -87,6 +87,7 @@ class MPPIState(NamedTuple):
     n_calls: Any  # () int32
     n_detections: Any  # () int32
     n_invalid: Any  # () int32, plans rejected for non-finite values
+    bank: Any = None  # (bank length,) normals of the noise bank (None: no bank)
 
 
 class PlanInfo(NamedTuple):
@@ -218,6 +219,13 @@ class Planner:
             the horizon (``noise_interpolation``: ``zero``, ``linear`` or ``cubic``;
             ``noise.interpolation_matrix``): ``H / n`` times fewer normals and
             smoother perturbations, another sampling distribution.
+        noise_bank: 0 (default): every call draws its normals. ``m`` (2 or more): a bank
+            of ``m`` calls' normals lives in the state; each call reads one call's worth
+            at a random offset, with a random sign, and redraws ``1 / m`` of a call's
+            worth at a rotating position (the bank is renewed every ``m**2`` calls), so a
+            call draws ``m`` times fewer normals. Within a call the samples stay
+            independent standard normals; consecutive calls share about ``1 / m`` of
+            them. Another sampling process than the paper's (README, tuning hints).
         forecast: compute ``info.X``, the predicted states of the returned plan (one
             more single-sample rollout per call). ``False`` leaves ``info.X`` as
             ``None``; ``predict(model, state.x_prev, state.U)`` gives it on demand.
@@ -239,6 +247,7 @@ class Planner:
         adaptive_temperature: bool = False,
         noise_knots: int = 0,
         noise_interpolation: str = "linear",
+        noise_bank: int = 0,
         forecast: bool = True,
     ) -> None:
         if samples < 1 or horizon < 1:
@@ -269,6 +278,11 @@ class Planner:
             if self.noise_knots
             else None
         )
+        self.noise_bank = int(noise_bank)
+        if self.noise_bank < 0 or self.noise_bank == 1:
+            raise ValueError(
+                f"noise_bank must be 0 (draw every call) or at least 2, got {noise_bank}"
+            )
         self.forecast = bool(forecast)
         options = integrator_options or {}
         self.integrator = integrator
@@ -283,6 +297,7 @@ class Planner:
             tuple(sorted(options.items())), detector, warm_start_name, self.smoothing_window,
             self.unroll, self.adaptive_temperature, self.noise_knots,
             self.noise_interpolation if self.noise_knots else "", self.forecast,
+            self.noise_bank,
         )  # fmt: skip
         # Planners with the same static settings share one compiled step: a
         # leaderboard builds a controller per run and compiles only once.
@@ -304,7 +319,39 @@ class Planner:
             n_calls=i0,
             n_detections=i0,
             n_invalid=i0,
+            bank=self.initial_bank(jax.random.PRNGKey(seed), dtype) if self.noise_bank else None,
         )
+
+    # -- noise bank --------------------------------------------------------------
+    def bank_layout(self) -> tuple[int, int, int]:
+        """``(normals per call, refresh chunk, bank length)`` of the noise bank: the chunk
+        is ``ceil(per call / m)``, the bank ``m**2`` chunks (at least ``m`` calls' worth)."""
+        m = self.noise_bank
+        per_call = (self.noise_knots or self.horizon) * len(self.actuated) * self.samples
+        chunk = -(-per_call // m)
+        return per_call, chunk, m * m * chunk
+
+    def initial_bank(self, key: Any, dtype: Any) -> Any:
+        """A full bank of standard normals (drawn once, at the start and each reset)."""
+        return jax.random.normal(jax.random.fold_in(key, 1), (self.bank_layout()[2],), dtype)
+
+    def bank_noise(self, bank: Any, key: Any) -> Any:
+        """One call's normals ``(steps, n_act, K)``: a contiguous stretch of ``bank`` at a
+        uniformly random offset, times a random sign."""
+        per_call, _, length = self.bank_layout()
+        k_off, k_sign = jax.random.split(key)
+        offset = jax.random.randint(k_off, (), 0, length - per_call + 1)
+        sign = jnp.where(jax.random.bernoulli(k_sign), 1.0, -1.0).astype(bank.dtype)
+        eps = jax.lax.dynamic_slice(bank, (offset,), (per_call,)) * sign
+        steps = self.noise_knots or self.horizon
+        return eps.reshape(steps, len(self.actuated), self.samples)
+
+    def refresh_bank(self, bank: Any, key: Any, n_calls: Any) -> Any:
+        """``bank`` with chunk ``n_calls mod m**2`` redrawn."""
+        _, chunk, _ = self.bank_layout()
+        fresh = jax.random.normal(key, (chunk,), bank.dtype)
+        position = (n_calls % (self.noise_bank * self.noise_bank)) * chunk
+        return jax.lax.dynamic_update_slice(bank, fresh, (position,))
 
     # -- pieces ------------------------------------------------------------------
     def _rollout(self, model: ModelParams, x0: Any, V: Any) -> tuple[Any, Any, Any, Any]:
@@ -347,16 +394,22 @@ class Planner:
                 )
         return model_draws.apply_draws(params.model, params.draws)
 
-    def sample(self, params: MPPIParams, key: Any, U: Any) -> tuple[Any, Any]:
+    def sample(self, params: MPPIParams, key: Any, U: Any, bank: Any = None) -> tuple[Any, Any]:
         """Clipped samples ``V`` ``(H, 2, K)`` around ``U`` ``(H, 2)`` and their noise ``V - U``.
 
         Noise is drawn only on the actuated joints, on every step or, with
         ``noise_knots``, on the knots and interpolated over the horizon; the passive
-        joint's torque is exactly 0 (its limit mask is 0).
+        joint's torque is exactly 0 (its limit mask is 0). With ``noise_bank`` the
+        normals are read from ``bank`` (``bank_noise``).
         """
         n_act = len(self.actuated)
         steps = self.noise_knots or self.horizon
-        eps = jax.random.normal(key, (steps, n_act, self.samples), U.dtype)
+        if self.noise_bank:
+            if bank is None:
+                raise ValueError("this planner has a noise bank: pass the state's bank")
+            eps = self.bank_noise(bank, key)
+        else:
+            eps = jax.random.normal(key, (steps, n_act, self.samples), U.dtype)
         if self.noise_knots:
             eps = noise.interpolate_knots(eps, self.knot_matrix)
         idx = jnp.asarray(self.actuated)
@@ -411,7 +464,11 @@ class Planner:
         U0 = jnp.clip(U0, -lim, lim) * mask
 
         key, sub = jax.random.split(state.key)
-        V, dV = self.sample(params, sub, U0)
+        bank = state.bank
+        if self.noise_bank:
+            sub, fresh = jax.random.split(sub)
+            bank = self.refresh_bank(bank, fresh, state.n_calls)
+        V, dV = self.sample(params, sub, U0, bank)
         xs = self._rollout(self.sample_models(params), x, V)
         S = costs.trajectory_cost(params.cost, xs, U0, V)
         U_new, w, finite, lam = self.update(params, S, dV, U0)
@@ -444,6 +501,7 @@ class Planner:
             n_calls=state.n_calls + 1,
             n_detections=state.n_detections + detected.astype(jnp.int32),
             n_invalid=state.n_invalid + (~valid).astype(jnp.int32),
+            bank=bank,
         )
         return u, new_state, info
 
