@@ -434,7 +434,7 @@ def experiments(
     params = ctrl.params
     dtype = ctrl.state.U.dtype
     model = params.model
-    V, _ = jax.jit(planner.sample)(params, key, ctrl.state.U)
+    V, _ = jax.jit(planner.sample)(params, key, ctrl.state.U, ctrl.state.bank)
     xs = jax.jit(planner._rollout)(model, x, V)
     call_ms = time_round_robin({"call": replay.call}, repeats, progress, "experiments: call")
     piece_ms = {"call": call_ms["call"]}
