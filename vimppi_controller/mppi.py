@@ -225,7 +225,7 @@ class Planner:
             worth at a rotating position (the bank is renewed every ``m**2`` calls), so a
             call draws ``m`` times fewer normals. Within a call the samples stay
             independent standard normals; consecutive calls share about ``1 / m`` of
-            them. Another sampling process than the paper's (README, tuning hints).
+            them. Another sampling process than the paper's (README, VIMPPI controller).
         forecast: compute ``info.X``, the predicted states of the returned plan (one
             more single-sample rollout per call). ``False`` leaves ``info.X`` as
             ``None``; ``predict(model, state.x_prev, state.U)`` gives it on demand.
