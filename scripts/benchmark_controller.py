@@ -47,6 +47,10 @@ run's times. The Markdown summary goes to ``--out`` (default
 ``results/benchmark_controller.md``); an existing file is kept unless
 ``--force`` (``--no-write`` writes nothing). A benchmark is not resumable by
 design: its numbers are only comparable within one run.
+
+The timing machinery (replay, baseline worker, interleaved measurement, profile) is
+``vimppi_controller.benchmarking``; this script holds the targets, the report and the
+command line.
 """
 
 from __future__ import annotations
