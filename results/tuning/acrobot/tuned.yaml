@@ -1,6 +1,6 @@
 # Tuned by scripts/tune.py, study 'tune-acrobot-vimppi_acrobot', trial 24: simulation_v3 46.73 on tuning seeds 100,101.
 # Evaluated with the overrides samples=1024 on top (pass them as --set).
-# Beats its base on held-out seeds 0-19 (see summary.md).
+# Beats its base on held-out seeds 0-39 (see summary.md).
 extends: acrobot.yaml
 mppi:
   horizon: 28
