@@ -85,6 +85,7 @@ from vimppi_controller.benchmarking import (
     parse_variants,
     profile,
 )
+from vimppi_controller.errors import exit_on_input_error
 
 REPO = Path(__file__).resolve().parents[1]
 #: Where the recorded swing-ups live (``../shared/reference`` next to the checkout).
@@ -571,6 +572,12 @@ def grid(args: argparse.Namespace) -> list[tuple[int, str]]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
+    with exit_on_input_error("benchmark_controller.py"):
+        return run(args, argv)
+
+
+def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    """Measure, write and print what ``args`` ask for (``main`` after parsing)."""
     progress = not args.no_progress
     command = "python scripts/benchmark_controller.py " + shlex.join(
         list(argv) if argv is not None else sys.argv[1:]

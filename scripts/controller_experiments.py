@@ -60,6 +60,7 @@ from vimppi_controller.benchmarking import (
     realistic_inputs,
     time_round_robin,
 )
+from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.mppi import Planner
 
 REPO = Path(__file__).resolve().parents[1]
@@ -822,6 +823,12 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
+    with exit_on_input_error("controller_experiments.py"):
+        return run(args, argv)
+
+
+def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    """Measure, write and print what ``args`` ask for (``main`` after parsing)."""
     progress = not args.no_progress
     states, _ = load_states(args.robot, args.states, args.start_time, REFERENCE_DIR)
     result: dict[str, Any] = {

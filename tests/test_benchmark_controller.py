@@ -17,6 +17,7 @@ import pytest
 from conftest import load_script, shared_file
 
 from vimppi_controller import benchmarking as bm
+from vimppi_controller.errors import UsageError
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_controller.py"
 
@@ -184,8 +185,21 @@ def test_states(tmp_path: Path) -> None:
     assert path.name in source and X.shape == (29500, 4)
     X, source = bm.load_states("pendubot", None, 0.0, tmp_path)  # no recording there
     assert "random" in source and X.shape[1] == 4 and np.all(np.isfinite(X))
-    with pytest.raises(SystemExit, match="no such file"):
+    with pytest.raises(FileNotFoundError, match="no such file"):
         bm.load_states("pendubot", str(tmp_path / "missing.csv"), 0.0, tmp_path)
+    with pytest.raises(UsageError, match="past the end"):
+        bm.load_states("pendubot", None, 1e4, bench.REFERENCE_DIR)
+
+
+def test_bad_input_is_one_line_and_status_2(tmp_path: Path, capsys) -> None:
+    """The module raises typed errors; the script turns them into one line on stderr."""
+    missing = tmp_path / "missing.csv"
+    with pytest.raises(SystemExit) as exc:
+        bench.main([*TINY, "--states", str(missing), "--no-write"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    expected = f"--states {missing}: no such file (give an official trajectory CSV)"
+    assert err == f"benchmark_controller.py: error: {expected}"
 
 
 def test_variants_parse_and_bad_ones_say_how():
@@ -229,12 +243,12 @@ def test_baseline_and_variant_rows(tmp_path: Path) -> None:
 
 def test_baseline_must_be_a_folder_or_revision(tmp_path: Path) -> None:
     with (
-        pytest.raises(SystemExit, match="neither a folder nor a git revision"),
+        pytest.raises(UsageError, match="neither a folder nor a git revision"),
         bm.baseline_checkout("no-such-revision-xyz", bench.REPO),
     ):
         pass
     with (
-        pytest.raises(SystemExit, match="no vimppi_controller"),
+        pytest.raises(UsageError, match="no vimppi_controller"),
         bm.baseline_checkout(str(tmp_path), bench.REPO),
     ):
         pass

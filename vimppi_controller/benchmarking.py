@@ -30,6 +30,7 @@ from tqdm import tqdm
 
 from vimppi_controller import compile_cache, costs
 from vimppi_controller.controller import VIMPPIController, build_vimppi
+from vimppi_controller.errors import UsageError
 from vimppi_controller.harness.trajectory import read_csv
 from vimppi_controller.machine import cpu_model
 from vimppi_controller.mppi import Planner
@@ -126,13 +127,13 @@ def load_states(
     """
     file = Path(path) if path else reference_states(robot, reference_dir)
     if path and not file.is_file():
-        raise SystemExit(f"--states {path}: no such file (give an official trajectory CSV)")
+        raise FileNotFoundError(f"--states {path}: no such file (give an official trajectory CSV)")
     if file.is_file():
         data = read_csv(file)
         times = np.asarray(data.T)
         keep = times > start_time - 1e-9
         if not np.any(keep):
-            raise SystemExit(
+            raise UsageError(
                 f"--start-time {start_time} s is past the end of {file} ({data.T[-1]:.3f} s)"
             )
         X = data.X[keep]
@@ -235,14 +236,19 @@ class Worker:
         library = Path(ready["library"]).resolve()
         if Path(root).resolve() not in library.parents:
             self.close()
-            raise SystemExit(f"--baseline {root}: the worker imported {library}, not the baseline")
+            raise UsageError(
+                f"--baseline {root}: the worker imported {library}, not the baseline "
+                "(give a checkout or folder whose vimppi_controller/ the worker can import)"
+            )
         self.compile_s = float(ready["compile_s"])
 
     def _read(self) -> dict[str, Any]:
         assert self.proc.stdout is not None
         line = self.proc.stdout.readline()
         if not line:
-            raise SystemExit(f"baseline worker exited (status {self.proc.poll()}); see its stderr")
+            raise RuntimeError(
+                f"baseline worker exited (status {self.proc.poll()}); see its stderr above"
+            )
         return json.loads(line)
 
     def _send(self, request: dict[str, Any]) -> dict[str, Any]:
@@ -288,7 +294,7 @@ def baseline_checkout(spec: str | None, repo: Path) -> Iterator[Path | None]:
         return
     if Path(spec).is_dir():
         if not (Path(spec) / "vimppi_controller").is_dir():
-            raise SystemExit(f"--baseline {spec}: no vimppi_controller/ in that folder")
+            raise UsageError(f"--baseline {spec}: no vimppi_controller/ in that folder")
         yield Path(spec).resolve()
         return
     with tempfile.TemporaryDirectory(prefix="vimppi-baseline-") as tmp:
@@ -296,7 +302,7 @@ def baseline_checkout(spec: str | None, repo: Path) -> Iterator[Path | None]:
             ["git", "archive", "--format=tar", spec], cwd=repo, capture_output=True, check=False
         )
         if archive.returncode != 0:
-            raise SystemExit(
+            raise UsageError(
                 f"--baseline {spec}: neither a folder nor a git revision of {repo} "
                 f"({archive.stderr.decode().strip()})"
             )
@@ -328,7 +334,7 @@ def parse_variants(items: Sequence[str]) -> dict[str, tuple[str, ...]]:
         name, sep, rest = item.partition("=")
         overrides = tuple(p for p in rest.split(",") if p)
         if not sep or not name or not overrides or any("=" not in p for p in overrides):
-            raise ValueError(
+            raise UsageError(
                 f"--variant {item!r}: write NAME=KEY=VALUE[,KEY=VALUE], e.g. knots5=noise_knots=5"
             )
         out[name] = overrides

@@ -9,7 +9,9 @@ usage errors). Bad input is one of the project's own error types:
 * ``ar_eapo_policy.loader.PolicyFileError``: policy files and folders;
 * ``vimppi_controller.harness.trajectory.TrajectoryError``: trajectory files;
 * ``FileExistsError``: an existing result, kept unless ``--force``;
-* ``FileNotFoundError``: a path given on the command line that does not exist.
+* ``FileNotFoundError``: a path given on the command line that does not exist;
+* ``UsageError``: any other option value that cannot be used (the message names the
+  option and what to give instead).
 
 Anything else is a bug and keeps its traceback. Usage::
 
@@ -24,13 +26,24 @@ import sys
 from collections.abc import Iterator
 
 
+class UsageError(ValueError):
+    """An option's value that cannot be used; the message names the option and the fix."""
+
+
 def input_error_types() -> tuple[type[Exception], ...]:
     """The exception types that mean bad input (imported on demand: no torch at import)."""
     from ar_eapo_policy.loader import PolicyFileError
     from vimppi_controller.config import ConfigError
     from vimppi_controller.harness.trajectory import TrajectoryError
 
-    return (ConfigError, PolicyFileError, TrajectoryError, FileExistsError, FileNotFoundError)
+    return (
+        ConfigError,
+        PolicyFileError,
+        TrajectoryError,
+        UsageError,
+        FileExistsError,
+        FileNotFoundError,
+    )
 
 
 def format_input_error(prog: str, err: BaseException) -> str:
