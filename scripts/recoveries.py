@@ -3,12 +3,16 @@
     python scripts/recoveries.py results/leaderboard_paper --robot pendubot
     python scripts/recoveries.py results/leaderboard_hardware_model --controllers vimppi-robust
 
-Reads the stored trajectories (``OUT/<robot>/data/<controller>/seed_<i>/sim_swingup.csv``,
-not in git: the runs made on this machine) and writes ``OUT/<robot>/recoveries.md`` (per
-controller: failed recoveries, median time to up and to settle, time lost; then the state
-after every reset the controller did not recover from) and ``recoveries.png`` (the
-end-effector height over the worst of them). Both are regenerated on every call; a
-``recoveries.md`` that this command did not write is kept unless ``--force``.
+Reads each run's trajectory (``OUT/<robot>/data/<controller>/seed_<i>/sim_swingup.csv``,
+not in git: the runs made on this machine) or, without one, the segments stored beside
+``run.json`` (``recoveries.json``, in git; written here for a run whose trajectory is read
+and has none), and writes ``OUT/<robot>/recoveries.md`` (per controller: failed
+recoveries, median time to up and to settle, time lost; then the state after every reset
+the controller did not recover from) and ``recoveries.png`` (the end-effector height over
+the worst of them, from the trajectories at hand). Both are regenerated on every call; a
+``recoveries.md`` that this command did not write is kept unless ``--force``. Runs with
+neither a trajectory nor stored segments would drop out of the table: the command refuses
+unless ``--allow-missing`` (or ``--controllers`` leaves them out).
 """
 
 from __future__ import annotations
@@ -43,6 +47,11 @@ def main(argv: list[str] | None = None) -> int:
         "--worst", type=int, default=6, help="failed recoveries drawn in the figure (default 6)"
     )
     parser.add_argument("--force", action="store_true", help="overwrite a recoveries.md of yours")
+    parser.add_argument(
+        "--allow-missing",
+        action="store_true",
+        help="write the table without the runs that have neither a trajectory nor segments",
+    )
     args = parser.parse_args(argv)
     try:
         robots = lb.parse_robots(args.robot)
@@ -62,31 +71,49 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"{md_path} was not written by this command: pass --force to replace it")
         per: dict[str, list[recovery.Segment]] = {}
         trajectories: dict[tuple[str, int], Path] = {}
-        missing = 0
+        missing: dict[str, int] = {}
         for name, runs in stored.items():
             for run in runs:
                 path = run.trajectory_file()
-                if path is None:
-                    missing += 1
-                    continue
-                per.setdefault(name, []).extend(recovery.run_segments(run.run, path))
-                trajectories[(name, run.seed)] = path
+                if path is not None:
+                    segs = recovery.run_segments(run.run, path)
+                    trajectories[(name, run.seed)] = path
+                    if recovery.read_segments(run.path) != segs:
+                        recovery.write_segments(run.path, segs)
+                else:
+                    segs = recovery.read_segments(run.path)
+                    if segs is None:
+                        missing[name] = missing.get(name, 0) + 1
+                        continue
+                per.setdefault(name, []).extend(segs)
+        if missing and not args.allow_missing:
+            counts = ", ".join(f"{n} ({k} of {len(stored[n])})" for n, k in missing.items())
+            parser.error(
+                f"{robot}: runs of {counts} have neither a trajectory nor "
+                f"{recovery.SEGMENTS_FILE}: they would drop out of {md_path}; leave those rows "
+                "out with --controllers, or pass --allow-missing"
+            )
         if not per:
-            print(f"{robot}: no stored trajectories under {rdir / lb.DATA_DIR}", file=sys.stderr)
+            print(f"{robot}: no trajectories or stored segments under {rdir / lb.DATA_DIR}",
+                  file=sys.stderr)  # fmt: skip
             continue
         text = recovery.markdown(robot, per)
         if missing:
-            text += f"\n{missing} run(s) without a stored trajectory were left out.\n"
+            text += (
+                f"\n{sum(missing.values())} run(s) with neither a trajectory nor stored "
+                "segments were left out.\n"
+            )
         md_path.write_text(MARK + "\n\n" + text)
         failed = sorted(
             ((n, s) for n, segs in per.items() for s in segs if not s.recovered),
             key=lambda item: -item[1].lost_s,
         )[: args.worst]
-        if failed:
-            worst = []
-            for name, seg in failed:
+        worst = []
+        for name, seg in failed:
+            if (name, seg.seed) in trajectories:  # stored segments alone cannot be drawn
                 data = read_csv(trajectories[(name, seg.seed)])
                 worst.append((name, seg, data.T, data.X))
+        if worst:
             recovery.plot_worst(robot, worst, rdir / recovery.RECOVERIES_PLOT)
         written += 1
         counts = ", ".join(

@@ -18,6 +18,7 @@ from conftest import load_script
 
 from vimppi_controller.harness.scoring import score_trajectory
 from vimppi_controller.harness.trajectory import CSV_COLUMNS, read_csv
+from vimppi_controller.leaderboard import recovery
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 from vimppi_controller.leaderboard.paper import PAPER_RESULTS
@@ -414,7 +415,6 @@ def test_the_papers_ar_eapo_row_is_the_iros2024_policys(tiny):
 
 def test_recovery_segments_of_a_known_trajectory():
     """Up (upright) and down (hanging) stretches placed by hand: the segments' times."""
-    from vimppi_controller.leaderboard import recovery
 
     T = np.round(np.arange(0.0, 10.0 + 1e-9, 0.01), 10)
     up = ((T >= 1.0) & (T < 4.0)) | ((T >= 4.5) & (T < 6.0)) | ((T >= 7.0) & (T < 9.0))
@@ -461,3 +461,43 @@ def test_recoveries_script_writes_its_table_and_keeps_a_users_file(tiny_copy):
         rec.main([str(tiny_copy), "--robot", "pendubot"])
     assert (tiny_copy / "pendubot" / "recoveries.md").read_text() == "my notes\n"
     assert rec.main([str(tiny_copy), "--robot", "pendubot", "--force"]) == 0
+
+
+def test_runs_keep_their_segments_and_the_table_needs_no_trajectory(tiny_copy, script):
+    """Every leaderboard run stores its segments (``recoveries.json``, equal to what its
+    trajectory gives); without the trajectories (a checkout of the committed files) the
+    script writes the same table, and the summary keeps the time series drawn before; a
+    run with neither is refused unless --allow-missing."""
+    rec = load_script(ROOT / "scripts" / "recoveries.py", "recoveries_script")
+    data = tiny_copy / "pendubot" / "data"
+    for name in ("zero", "vimppi"):
+        for seed in (0, 1):
+            folder = data / name / f"seed_{seed}"
+            run = json.loads((folder / "run.json").read_text())
+            stored = recovery.read_segments(folder)
+            assert stored == recovery.run_segments(run, folder / "sim_swingup.csv")
+            assert stored and {s.seed for s in stored} == {seed}
+    assert rec.main([str(tiny_copy), "--robot", "pendubot"]) == 0
+    md_path = tiny_copy / "pendubot" / "recoveries.md"
+    before = md_path.read_text()
+    for csv_file in data.glob("*/seed_*/sim_swingup.csv"):
+        csv_file.unlink()
+    assert rec.main([str(tiny_copy), "--robot", "pendubot"]) == 0
+    assert md_path.read_text() == before
+    assert script.main(["--robot", "pendubot", "--summary-only", "--out", str(tiny_copy)]) == 0
+    summary = (tiny_copy / "pendubot" / "summary.md").read_text()
+    assert "[vimppi (seed 0)](timeseries_vimppi.png)" in summary
+    (tiny_copy / "pendubot" / "timeseries_zero.png").unlink()  # no figure, no trajectory
+    assert script.main(["--robot", "pendubot", "--summary-only", "--out", str(tiny_copy)]) == 0
+    summary = (tiny_copy / "pendubot" / "summary.md").read_text()
+    assert "timeseries_zero.png" not in summary and "timeseries_vimppi.png" in summary
+    (data / "zero" / "seed_1" / recovery.SEGMENTS_FILE).unlink()
+    with pytest.raises(SystemExit):
+        rec.main([str(tiny_copy), "--robot", "pendubot"])
+    assert md_path.read_text() == before
+    assert rec.main([str(tiny_copy), "--robot", "pendubot", "--controllers", "vimppi"]) == 0
+    assert "| zero |" not in md_path.read_text()
+    assert rec.main([str(tiny_copy), "--robot", "pendubot", "--allow-missing"]) == 0
+    after = md_path.read_text()
+    assert after.startswith(rec.MARK) and "| zero | 1 | " in after and "| vimppi | 2 | " in after
+    assert "1 run(s) with neither a trajectory nor stored segments were left out." in after

@@ -7,6 +7,7 @@ Layout of an output folder ``OUT`` (one sub-folder per robot)::
         scores.json              official scores + extras + settings (``harness.episode.save_run``)
         vimppi_config.yaml | ar_eapo_controller.yaml   the resolved controller config
         run.json                 fingerprint, code version, machine, timings, uptime curve
+        recoveries.json          the segments between the resets (``leaderboard.recovery``)
 
 A run folder appears only once it is complete (it is written under a hidden
 temporary name and renamed), so an interrupted leaderboard resumes by running
@@ -779,6 +780,7 @@ def execute_run(
         ``{"label", "uptime_s", "n_swingups", "wall_s", "steps", "calls", "path"}``.
     """
     from vimppi_controller.harness.episode import run_episode, save_run
+    from vimppi_controller.leaderboard import recovery
 
     final = run_dir(out, run.robot, run.controller.row, run.seed)
     tmp = final.parent / f".{final.name}.tmp-{os.getpid()}"
@@ -848,6 +850,9 @@ def execute_run(
         "uptime_curve": uptime_curve(result.T, result.X, steps, run.robot, run.t_final),
     }
     (tmp / RUN_FILE).write_text(json.dumps(record, indent=1) + "\n")
+    # the recoveries after the resets, from the official file (as scripts/recoveries.py
+    # reads it), kept in git where the trajectory is not
+    recovery.write_segments(tmp, recovery.run_segments(record, tmp / CSV_FILE))
     if final.exists():  # a stale run being replaced (checked above)
         shutil.rmtree(final)
     os.replace(tmp, final)

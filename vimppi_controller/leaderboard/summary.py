@@ -493,8 +493,10 @@ def _layout_text(robot: str, rows: Sequence[Mapping[str, Any]]) -> list[str]:
         "Each run is a folder `data/<controller>/seed_<seed>/` holding `sim_swingup.csv` (the "
         "official trajectory format, scored by the official scorer), `scores.json` (our scores "
         "of that file with the settings), the resolved controller config "
-        "(`vimppi_config.yaml` or `ar_eapo_controller.yaml`) and `run.json` (fingerprint, code "
-        "version, machine, timings, cumulative uptime). This table and the figures are "
+        "(`vimppi_config.yaml` or `ar_eapo_controller.yaml`), `run.json` (fingerprint, code "
+        "version, machine, timings, cumulative uptime) and, for runs made since it exists, "
+        "`recoveries.json` (the segments between the resets, which `scripts/recoveries.py` "
+        "tabulates without the trajectory). This table and the figures are "
         "regenerated from those folders with `python scripts/leaderboard.py --summary-only "
         "--out OUT` (no runs).",
         "",
@@ -532,7 +534,8 @@ def write_figures(
     """Uptime box plot, mean cumulative uptime, and each controller's first-run time series.
 
     Returns name -> path (``uptime``, ``cumulative``, ``timeseries:<controller>``).
-    A controller whose first run has no stored trajectory gets no time series.
+    A controller whose first run has no stored trajectory keeps the time series drawn when
+    it had one (a committed figure, in a checkout without the CSVs), else gets none.
     """
     robot_dir = Path(robot_dir)
     written = {
@@ -540,7 +543,10 @@ def write_figures(
         "cumulative": plot_cumulative_uptime(runs, robot, robot_dir / CUMULATIVE_PLOT),
     }
     for name, items in runs.items():
-        path = plot_first_run(name, items, robot, robot_dir / timeseries_plot_name(name))
+        target = robot_dir / timeseries_plot_name(name)
+        path = plot_first_run(name, items, robot, target)
+        if path is None and items and target.is_file():
+            path = target
         if path is not None:
             written[f"timeseries:{name}"] = path
     return written
