@@ -3,16 +3,16 @@
     python scripts/recoveries.py results/leaderboard_paper --robot pendubot
     python scripts/recoveries.py results/leaderboard_hardware_model --controllers vimppi-robust
 
-Reads each run's trajectory (``OUT/<robot>/data/<controller>/seed_<i>/sim_swingup.csv``,
-not in git: the runs made on this machine) or, without one, the segments stored beside
-``run.json`` (``recoveries.json``, in git; written here for a run whose trajectory is read
-and has none), and writes ``OUT/<robot>/recoveries.md`` (per controller: failed
-recoveries, median time to up and to settle, time lost; then the state after every reset
-the controller did not recover from) and ``recoveries.png`` (the end-effector height over
-the worst of them, from the trajectories at hand). Both are regenerated on every call; a
-``recoveries.md`` that this command did not write is kept unless ``--force``. Runs with
-neither a trajectory nor stored segments would drop out of the table: the command refuses
-unless ``--allow-missing`` (or ``--controllers`` leaves them out).
+Reads each run's segments stored beside ``run.json`` (``recoveries.json``, in git) or, for
+a run without them, its trajectory (``OUT/<robot>/data/<controller>/seed_<i>/sim_swingup.csv``,
+not in git: the runs made on this machine; its segments are then stored), and writes
+``OUT/<robot>/recoveries.md`` (per controller: failed recoveries, median time to up and to
+settle, time lost; then the state after every reset the controller did not recover from) and
+``recoveries.png`` (the end-effector height over the worst of them, from the trajectories at
+hand). Both are regenerated on every call; a ``recoveries.md`` that this command did not
+write is kept unless ``--force``. Runs with neither stored segments nor a trajectory would
+drop out of the table: the command refuses unless ``--allow-missing`` (or ``--controllers``
+leaves them out).
 """
 
 from __future__ import annotations
@@ -75,16 +75,17 @@ def main(argv: list[str] | None = None) -> int:
         for name, runs in stored.items():
             for run in runs:
                 path = run.trajectory_file()
-                if path is not None:
-                    segs = recovery.run_segments(run.run, path)
+                if path is not None:  # kept for the figure of the worst segments
                     trajectories[(name, run.seed)] = path
-                    if recovery.read_segments(run.path) != segs:
-                        recovery.write_segments(run.path, segs)
-                else:
-                    segs = recovery.read_segments(run.path)
-                    if segs is None:
-                        missing[name] = missing.get(name, 0) + 1
-                        continue
+                # the stored segments were made from this run's trajectory (a replaced run
+                # is a new folder): read the trajectory only for a run that has none
+                segs = recovery.read_segments(run.path)
+                if segs is None and path is not None:
+                    segs = recovery.run_segments(run.run, path)
+                    recovery.write_segments(run.path, segs)
+                if segs is None:
+                    missing[name] = missing.get(name, 0) + 1
+                    continue
                 per.setdefault(name, []).extend(segs)
         if missing and not args.allow_missing:
             counts = ", ".join(f"{n} ({k} of {len(stored[n])})" for n, k in missing.items())
