@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import csv
 import json
+import math
+import os
 import shutil
 from pathlib import Path
 
@@ -18,7 +20,7 @@ from conftest import load_script
 
 from vimppi_controller.harness.scoring import score_trajectory
 from vimppi_controller.harness.trajectory import CSV_COLUMNS, read_csv
-from vimppi_controller.leaderboard import recovery
+from vimppi_controller.leaderboard import pool, recovery
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 from vimppi_controller.leaderboard.paper import PAPER_RESULTS
@@ -355,6 +357,27 @@ def test_incomplete_run_is_stale_and_examples_are_gzipped(tiny_copy, script, cap
     assert np.array_equal(traj.X, read_csv(first / "moved.csv").X)
     stored = lbs.load_runs(tiny_copy / "pendubot", ["vimppi"])
     assert stored["vimppi"][0].trajectory_file() == first / "sim_swingup.csv.gz"
+
+
+def test_the_pool_reports_each_failure_and_runs_the_rest_with_its_environment():
+    """``pool``, the loop the leaderboard and robustness suites share: a failing call is an
+    outcome, not the end of the others; workers get ``env`` before the calls, this
+    process keeps its own."""
+    items = [(4.0,), (-1.0,), (9.0,), (-4.0,)]
+    finished = pool.run_unordered(math.sqrt, items, workers=2)
+    outcomes = {args: (res, err) for args, res, err in finished}
+    assert set(outcomes) == set(items)
+    assert outcomes[(4.0,)] == (2.0, None) and outcomes[(9.0,)] == (3.0, None)
+    for bad in ((-1.0,), (-4.0,)):
+        assert outcomes[bad][0] is None and isinstance(outcomes[bad][1], ValueError)
+    name = "VIMPPI_POOL_TEST_VALUE"
+    assert name not in os.environ
+    [(args, value, err)] = pool.run_unordered(os.getenv, [(name,)], workers=1, env={name: "on"})
+    assert (args, value, err) == ((name,), "on", None) and name not in os.environ
+    inline = list(pool.run_inline(math.sqrt, items))
+    assert [a for a, _, _ in inline] == items  # in order, in this process
+    assert [r for _, r, _ in inline] == [2.0, None, 3.0, None]
+    assert [type(e) for _, _, e in inline] == [type(None), ValueError, type(None), ValueError]
 
 
 @pytest.mark.slow

@@ -28,11 +28,11 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
-import multiprocessing
-import os
 import sys
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any
+
+from vimppi_controller.leaderboard import pool
 
 EXECUTORS: tuple[str, ...] = ("local", "ray")
 RAY_MISSING = (
@@ -71,10 +71,6 @@ def check_executor(name: str, address: str | None = None) -> None:
             raise ValueError(RAY_MISSING) from None
 
 
-def _set_env(env: Mapping[str, str]) -> None:
-    os.environ.update({str(k): str(v) for k, v in env.items()})
-
-
 def _checked_call(
     fn: Callable[..., Any], args: tuple, source_hash: str, env: Mapping[str, str]
 ) -> Any:
@@ -88,7 +84,7 @@ def _checked_call(
             f"node {platform.node()} runs other vimppi sources ({here()[:12]}) than the driver "
             f"({source_hash[:12]}): install the same checkout on every node"
         )
-    _set_env(env)
+    pool.set_worker_env(env)
     return fn(*args)
 
 
@@ -120,19 +116,9 @@ class Executor:
 
     def map_unordered(
         self, fn: Callable[..., Any], items: Iterable[tuple]
-    ) -> Iterator[tuple[tuple, Any, BaseException | None]]:
+    ) -> Iterator[pool.Outcome]:
         """``(args, result, error)`` for each ``fn(*args)`` as it finishes (errors returned)."""
-        futures = {self.submit(fn, *args): args for args in items}
-        try:
-            for fut in cf.as_completed(futures):
-                try:
-                    yield futures[fut], fut.result(), None
-                except Exception as err:
-                    yield futures[fut], None, err
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+        return pool.as_finished(self.submit, fn, items)
 
 
 class InlineExecutor(Executor):
@@ -156,12 +142,7 @@ class ProcessExecutor(Executor):
 
     def __init__(self, workers: int, env: Mapping[str, str] | None = None) -> None:
         self.slots = workers
-        self._pool = cf.ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_set_env,
-            initargs=(dict(env or {}),),
-        )
+        self._pool = pool.spawn_pool(workers, env)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
         return self._pool.submit(fn, *args)
@@ -257,7 +238,8 @@ def make_executor(
 
 
 # ---------------------------------------------------------------------------
-# The suites' runs through an executor (the ``local`` defaults keep their own loops)
+# The suites' runs through an executor (the ``local`` defaults, ``runs.run_all`` and
+# ``robustness.run_suite``, run on the same ``pool``)
 # ---------------------------------------------------------------------------
 
 

@@ -24,10 +24,8 @@ code is *stale* and recomputed only with ``force`` (or reused with
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import json
 import math
-import multiprocessing
 import os
 import pickle
 import time
@@ -40,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from vimppi_controller.harness import robustness as rb
+from vimppi_controller.leaderboard import pool
 from vimppi_controller.leaderboard import runs as lb
 
 #: Version of the protocol implementation (part of every fingerprint).
@@ -266,10 +265,6 @@ def execute(
     return rec
 
 
-def _init_worker(env: Mapping[str, str]) -> None:
-    os.environ.update({str(k): str(v) for k, v in env.items()})
-
-
 def write_controller_file(out: str | Path, robot: str, ctrl: SuiteController) -> Path:
     """``controller.json``: the options and resolved config the runs are made with."""
     folder = data_dir(out, robot, ctrl.label)
@@ -344,37 +339,17 @@ def run_suite(
             on_done(rec)
 
     try:
-        if workers == 1:
-            for robot, ctrl, run, fp, parts in todo:
-                try:
-                    rec = execute(robot, ctrl, run, fp, parts)
-                except Exception as err:
-                    report.failures.append((f"{robot}/{ctrl.label}/{run.key}", repr(err)))
-                    bar.update()
-                    continue
-                finished(rec)
-        else:
-            pool = cf.ProcessPoolExecutor(
-                max_workers=min(workers, len(todo)),
-                mp_context=multiprocessing.get_context("spawn"),
-                initializer=_init_worker,
-                initargs=(dict(worker_env or {}),),
-            )
-            try:
-                futures = {pool.submit(execute, *item): item for item in todo}
-                for fut in cf.as_completed(futures):
-                    robot, ctrl, run = futures[fut][:3]
-                    try:
-                        rec = fut.result()
-                    except Exception as err:
-                        report.failures.append((f"{robot}/{ctrl.label}/{run.key}", repr(err)))
-                        bar.update()
-                        continue
-                    finished(rec)
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
+        outcomes = (
+            pool.run_inline(execute, todo)
+            if workers == 1
+            else pool.run_unordered(execute, todo, workers=min(workers, len(todo)), env=worker_env)
+        )
+        for (robot, ctrl, run, *_), rec, err in outcomes:
+            if err is not None:
+                report.failures.append((f"{robot}/{ctrl.label}/{run.key}", repr(err)))
+                bar.update()
+                continue
+            finished(rec)
     finally:
         report.wall_s = time.perf_counter() - wall0
         bar.close()

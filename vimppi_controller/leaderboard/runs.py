@@ -30,13 +30,11 @@ imported when a run starts, so worker processes can set ``XLA_FLAGS`` first.
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import functools
 import hashlib
 import importlib.metadata
 import importlib.util
 import json
-import multiprocessing
 import os
 import platform
 import re
@@ -53,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from vimppi_controller import __version__, registry
+from vimppi_controller.leaderboard import pool
 from vimppi_controller.machine import cpu_model
 
 #: The paper's six controllers, in the order of its tables.
@@ -929,11 +928,6 @@ def gzip_first_runs(out: str | Path, robot: str, controllers: Sequence[str]) -> 
     return written
 
 
-def _init_worker(env: Mapping[str, str]) -> None:
-    """Pool initializer: set the worker's environment before it imports JAX."""
-    os.environ.update({str(k): str(v) for k, v in env.items()})
-
-
 def _execute_in_worker(
     run: RunSpec, out: str, replace: bool, context: Mapping[str, Any]
 ) -> dict[str, Any]:
@@ -1046,29 +1040,16 @@ def run_all(
                 finished(rec)
             inner.close()
         else:
-            pool = cf.ProcessPoolExecutor(
-                max_workers=min(workers, len(ordered)),
-                mp_context=multiprocessing.get_context("spawn"),
-                initializer=_init_worker,
-                initargs=(dict(worker_env or {}),),
+            items = [(run, str(out), run in replace_set, context) for run in ordered]
+            outcomes = pool.run_unordered(
+                _execute_in_worker, items, workers=min(workers, len(ordered)), env=worker_env
             )
-            try:
-                futures = {
-                    pool.submit(_execute_in_worker, run, str(out), run in replace_set, context): run
-                    for run in ordered
-                }
-                for fut in cf.as_completed(futures):
-                    try:
-                        rec = fut.result()
-                    except Exception as err:
-                        report.failures.append((futures[fut], f"{type(err).__name__}: {err}"))
-                        bar.update()
-                        continue
-                    finished(rec)
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
+            for (run, *_), rec, err in outcomes:
+                if err is not None:
+                    report.failures.append((run, f"{type(err).__name__}: {err}"))
+                    bar.update()
+                    continue
+                finished(rec)
     finally:
         report.wall_s = time.perf_counter() - wall0
         bar.close()
