@@ -38,10 +38,14 @@ def test_make_rollout_chunks_match_planner() -> None:
         exps.make_rollout(planner.step, planner.mppi_dt, chunk=3)(model, x, V)
 
 
+HORIZON = 8
+
+
 @pytest.fixture(scope="module")
 def realistic() -> tuple:
-    """A 64 x 20 variational controller after a few replayed calls, and its next samples."""
-    ctrl = bm.make_controller("pendubot", 64, 20, "variational")
+    """A 64 x 8 variational controller after a few replayed calls, and its next samples
+    (8 steps, not the configured 20: the forms' compilation grows with the unrolled steps)."""
+    ctrl = bm.make_controller("pendubot", 64, HORIZON, "variational")
     states, _ = bm.load_states("pendubot", None, 1.0, exps.REFERENCE_DIR)
     _, x, _, key = bm.realistic_inputs(ctrl, states, 3)
     V, _ = ctrl.planner.sample(ctrl.params, key, ctrl.state.U)
@@ -55,7 +59,7 @@ def test_configured_form_is_read_from_the_planner(realistic: tuple) -> None:
     assert name == "variational"
     # the controller adds coulomb (False: the competition model has cf1 = cf2 = 0)
     assert options == {**ctrl.config.mppi.integrator_options(), "coulomb": False}
-    assert exps.configured_form(planner) == {"trig": "poly", "coulomb": False, "unroll": 20}
+    assert exps.configured_form(planner) == {"trig": "poly", "coulomb": False, "unroll": HORIZON}
 
 
 def test_rollout_forms_on_realistic_inputs(realistic: tuple) -> None:
@@ -68,7 +72,7 @@ def test_rollout_forms_on_realistic_inputs(realistic: tuple) -> None:
         "euler_current",
     ]  # fmt: skip
     assert forms["current"][1] == planner._rollout
-    assert '`trig="poly"`, `coulomb=False`, `unroll=20`' in forms["current"][0]
+    assert f'`trig="poly"`, `coulomb=False`, `unroll={HORIZON}`' in forms["current"][0]
     assert "the library before the speed-up" in forms["old"][0]
     assert '`trig="xla"`, `coulomb=True`, `unroll=1`' in forms["old"][0]
     assert all("explicit Euler" in forms[k][0] for k in ("euler_old", "euler_current"))
@@ -94,7 +98,7 @@ def test_rollout_forms_on_realistic_inputs(realistic: tuple) -> None:
     assert all(np.all(np.isfinite(c)) for c in ref)
     for name in ("old", "old_poly", "old_no_coulomb", "old_unrolled"):
         for a, b in zip(out[name], ref, strict=True):
-            # 20 float32 steps, XLA vs polynomial sin/cos: rounding-level differences grown
+            # 8 float32 steps, XLA vs polynomial sin/cos: rounding-level differences grown
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-3, err_msg=name)
     # dropping the Coulomb term is exact on this model (unrolling is not bit-exact: XLA
     # fuses, and so rounds, the unrolled steps differently)

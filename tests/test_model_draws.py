@@ -83,7 +83,7 @@ def test_unphysical_draws_are_an_error_at_build_time(section, message):
 
 
 def controller(*extra: str, robot: str = "pendubot") -> VIMPPIController:
-    cfg = load_config(robot=robot, overrides=["samples=64", "horizon=10", "seed=2", *extra])
+    cfg = load_config(robot=robot, overrides=["samples=64", "horizon=4", "seed=2", *extra])
     c = VIMPPIController(cfg)
     c.set_goal(UPRIGHT)
     c.init()
@@ -157,7 +157,9 @@ def test_a_controller_with_draws_returns_finite_torques_within_limits(robot):
     assert c.n_invalid == 0
     # the prediction of the returned plan uses the nominal model
     X = c.planner.predict(c.params.model, c.state.x_prev, c.last_info.U)
-    np.testing.assert_allclose(c.get_forecast()[1], np.asarray(X), rtol=1e-12)
+    # float32, the forecast traced in another jitted function: XLA may fuse and so round it
+    # differently (measured: at most 1 ulp, 9e-8 relative; bit-equal at some horizons)
+    np.testing.assert_allclose(c.get_forecast()[1], np.asarray(X), rtol=1e-6, atol=1e-6)
 
 
 def test_draw_seed_changes_the_draws_not_the_sampling_seed():

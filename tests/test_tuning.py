@@ -226,7 +226,10 @@ def test_two_processes_share_one_sqlite_study_and_a_rerun_reuses_every_run(
         "params": {"mppi.sigma": {"choices": [0.15, 0.3]}, "mppi.Q[0]": {"choices": [5.0, 10.0]}},
     }))  # fmt: skip
     out = tmp_path / "study"
-    env = {**os.environ, "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"}
+    # one compilation cache for the three commands: the trials differ in parameters, not in
+    # the compiled step, so only the first two processes compile it
+    env = {**os.environ, "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false",
+           "VIMPPI_COMPILATION_CACHE": str(tmp_path / "jax_cache")}  # fmt: skip
     cmd = _tune_cmd(space, out, "--trials", "4", "--no-heldout")
     procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                               text=True) for _ in range(2)]  # fmt: skip
@@ -283,9 +286,12 @@ def test_local_and_ray_executors_give_identical_scores(tmp_path: Path) -> None:
               "--controllers", "vimppi", "--seeds", "0,1", "--t-final", "1.5", "--no-plots",
               "--no-progress", "--workers", "2"]  # fmt: skip
     common += [a for o in TINY_FIXED for a in ("--set", o)]
+    # one compilation cache for both commands: the Ray workers load the step the local ones
+    # compiled (the same executable, so the same runs) instead of compiling it again
+    env = {**os.environ, "VIMPPI_COMPILATION_CACHE": str(tmp_path / "jax_cache")}
     for name in ("local", "ray"):
         res = subprocess.run([*common, "--executor", name, "--out", str(tmp_path / name)],
-                             capture_output=True, text=True, timeout=600)  # fmt: skip
+                             capture_output=True, text=True, timeout=600, env=env)  # fmt: skip
         assert res.returncode == 0, res.stdout + res.stderr
     for seed in (0, 1):
         runs = {n: tmp_path / n / "pendubot" / "data" / "vimppi" / f"seed_{seed}"
