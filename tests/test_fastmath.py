@@ -90,16 +90,17 @@ def test_controller_traces_coulomb_only_when_the_model_has_it():
 
 def test_unrolled_rollout_matches_the_loop():
     plans = {}
-    for unroll in (0, 1, 7):
+    for unroll in (0, 1, 3):  # 3 does not divide the 8 steps: a remainder iteration
         cfg = load_config(
             "pendubot",
-            overrides=["samples=64", "dtype=float64", f"rollout_unroll={unroll}", "trig=xla"],
-        )
+            overrides=["samples=64", "horizon=8", "dtype=float64", f"rollout_unroll={unroll}",
+                       "trig=xla"],
+        )  # fmt: skip
         c = VIMPPIController(cfg)
         c.set_goal([np.pi, 0.0, 0.0, 0.0])
         c.init()  # the official base class needs init() before get_control_output
         u = [c.get_control_output(np.array([0.1 * i, 0.0, 0.0, 0.0]), 0.002 * i) for i in range(5)]
         plans[unroll] = np.asarray(u)
-        assert c.planner.unroll == (20 if unroll == 0 else unroll)
+        assert c.planner.unroll == (8 if unroll == 0 else unroll)
     np.testing.assert_allclose(plans[0], plans[1], rtol=1e-9, atol=1e-10)
-    np.testing.assert_allclose(plans[7], plans[1], rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(plans[3], plans[1], rtol=1e-9, atol=1e-10)

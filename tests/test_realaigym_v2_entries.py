@@ -97,11 +97,12 @@ def test_efficient_entry_is_the_tuned_controller(
 ) -> None:
     """``con_vimppi_efficient.py`` builds ``vimppi-efficient``: the tuned config, which
     differs from Table I and holds the top with the LQR."""
-    monkeypatch.setenv("VIMPPI_OVERRIDES", "samples=64")
+    small = ["samples=64", "horizon=4"]  # the tuned 32 steps would compile for half a minute
+    monkeypatch.setenv("VIMPPI_OVERRIDES", ";".join(small))
     path = BASE / robot / "simulation_v2" / "con_vimppi_efficient.py"
     entry = load_script(path, f"con_vimppi_efficient_{robot}")
     assert entry.name == "vimppi_efficient"
     cfg = entry.controller.config
-    assert cfg == load_config(f"{robot}_efficient", overrides=["samples=64"])
-    assert cfg != load_config(robot, overrides=["samples=64"])
+    assert cfg == load_config(f"{robot}_efficient", overrides=small)
+    assert cfg != load_config(robot, overrides=small)
     assert cfg.robot == robot and cfg.stabilizer.name == "lqr"
