@@ -24,6 +24,7 @@ code is *stale* and recomputed only with ``force`` (or reused with
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -344,12 +345,13 @@ def run_suite(
             if workers == 1
             else pool.run_unordered(execute, todo, workers=min(workers, len(todo)), env=worker_env)
         )
-        for (robot, ctrl, run, *_), rec, err in outcomes:
-            if err is not None:
-                report.failures.append((f"{robot}/{ctrl.label}/{run.key}", repr(err)))
-                bar.update()
-                continue
-            finished(rec)
+        with contextlib.closing(outcomes):  # an interruption here, too, stops the pool now
+            for (robot, ctrl, run, *_), rec, err in outcomes:
+                if err is not None:
+                    report.failures.append((f"{robot}/{ctrl.label}/{run.key}", repr(err)))
+                    bar.update()
+                    continue
+                finished(rec)
     finally:
         report.wall_s = time.perf_counter() - wall0
         bar.close()

@@ -30,6 +30,7 @@ imported when a run starts, so worker processes can set ``XLA_FLAGS`` first.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.metadata
@@ -1044,12 +1045,13 @@ def run_all(
             outcomes = pool.run_unordered(
                 _execute_in_worker, items, workers=min(workers, len(ordered)), env=worker_env
             )
-            for (run, *_), rec, err in outcomes:
-                if err is not None:
-                    report.failures.append((run, f"{type(err).__name__}: {err}"))
-                    bar.update()
-                    continue
-                finished(rec)
+            with contextlib.closing(outcomes):  # an interruption here, too, stops the pool now
+                for (run, *_), rec, err in outcomes:
+                    if err is not None:
+                        report.failures.append((run, f"{type(err).__name__}: {err}"))
+                        bar.update()
+                        continue
+                    finished(rec)
     finally:
         report.wall_s = time.perf_counter() - wall0
         bar.close()
