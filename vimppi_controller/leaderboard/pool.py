@@ -85,10 +85,10 @@ def run_unordered(
     interruption the pool is shut down without waiting: queued calls are cancelled
     and the calls running finish or die with their workers.
     """
-    pool = spawn_pool(workers, env)
+    processes = spawn_pool(workers, env)
     try:
-        yield from as_finished(pool.submit, fn, items)
+        yield from as_finished(processes.submit, fn, items)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        processes.shutdown(wait=False, cancel_futures=True)
         raise
-    pool.shutdown(wait=True)
+    processes.shutdown(wait=True)
