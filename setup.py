@@ -63,8 +63,9 @@ setup(
         "tune": ["optuna>=3.6"],
         # --executor ray: runs as Ray tasks on this machine or a cluster
         "cluster": ["ray>=2.9"],
-        # the tests exercise both (about 20 s of extra install from wheels)
-        "dev": ["pytest>=7.4", "ruff>=0.5", "optuna>=3.6", "ray>=2.9"],
+        # the tests exercise both (about 20 s of extra install from wheels); pytest-xdist
+        # spreads the suite over the cores (pyproject.toml's addopts)
+        "dev": ["pytest>=7.4", "pytest-xdist>=3.5", "ruff>=0.5", "optuna>=3.6", "ray>=2.9"],
         "gpu": ["jax[cuda12]>=0.4.30"],
     },
     classifiers=[
