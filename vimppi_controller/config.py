@@ -1,9 +1,9 @@
 """VIMPPI configuration: YAML files -> frozen, validated dataclasses.
 
 A config file is data only. Sections ``mppi``, ``detector``, ``warm_start``,
-``stabilizer``, ``estimator`` and ``model_draws`` map onto the dataclasses below;
-unknown keys, wrong types and bad names are errors that say what is valid, and a
-YAML syntax error names the file and line.
+``stabilizer``, ``spin_guard``, ``estimator``, ``model_draws`` and ``identification``
+map onto the dataclasses below; unknown keys, wrong types and bad names are errors
+that say what is valid, and a YAML syntax error names the file and line.
 A file may start from another one with ``extends: other.yaml`` (a path relative
 to the file, or the file name of one of the project's configs) and change only
 what differs, which is how the hardware stage and the warm-start variants are
@@ -308,6 +308,46 @@ class StabilizerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class SpinGuardConfig:
+    """Damping on the actuated joint while the pendulum spins (``vimppi_controller/spin_guard.py``).
+
+    Attributes:
+        energy: engage when the normalised energy ``(E - E_down) / (E_up - E_down)``
+            (0 hanging at rest, 1 upright at rest) exceeds it; ``0``: off (the default).
+        release: hand back to MPPI, with a fresh plan, when the energy falls below it
+            (``1 <= release < energy``). Not much lower than a reset's energy (up to
+            4-6 on the acrobot): damping the actuated joint of a pendulum that turns
+            over as one rigid body (``e`` near 2) takes minutes.
+        damping: gain [N m s] of ``tau = -damping * dq`` on the actuated joint,
+            clipped to the torque limit.
+    """
+
+    energy: float = 0.0
+    release: float = 4.0
+    damping: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.energy) and (self.energy == 0.0 or self.energy > 1.0)):
+            raise ConfigError(
+                f"spin_guard.energy must be 0 (off) or above 1 (the upright at rest), "
+                f"got {self.energy}"
+            )
+        if self.energy and not (math.isfinite(self.release) and 1.0 <= self.release < self.energy):
+            raise ConfigError(
+                f"spin_guard.release must be at least 1 and below spin_guard.energy "
+                f"({self.energy}) for the guard's hysteresis, got {self.release}"
+            )
+        if not (math.isfinite(self.damping) and self.damping > 0.0):
+            raise ConfigError(
+                f"spin_guard.damping must be a positive number [N m s], got {self.damping}"
+            )
+
+    @property
+    def enabled(self) -> bool:
+        return self.energy > 0.0
+
+
+@dataclasses.dataclass(frozen=True)
 class EstimatorConfig:
     """State estimation in front of the planner (``vimppi_controller/estimation.py``).
 
@@ -514,6 +554,7 @@ class VIMPPIConfig:
     detector: DetectorConfig = dataclasses.field(default_factory=DetectorConfig)
     warm_start: WarmStartConfig = dataclasses.field(default_factory=WarmStartConfig)
     stabilizer: StabilizerConfig = dataclasses.field(default_factory=StabilizerConfig)
+    spin_guard: SpinGuardConfig = dataclasses.field(default_factory=SpinGuardConfig)
     estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
     model_draws: ModelDrawsConfig = dataclasses.field(default_factory=ModelDrawsConfig)
     identification: IdentificationConfig = dataclasses.field(default_factory=IdentificationConfig)
@@ -539,9 +580,10 @@ class VIMPPIConfig:
         """Plain dict in the YAML layout (``lambda`` spelled as in the files).
 
         The sections and keys added after the paper's configuration was fingerprinted
-        (``stabilizer``, ``estimator``, ``model_draws``, the adaptive-temperature keys)
-        are left out while they are at their defaults, so that configuration resolves to
-        the same dict (and the same leaderboard fingerprints) as before they existed.
+        (``stabilizer``, ``spin_guard``, ``estimator``, ``model_draws``, the
+        adaptive-temperature keys) are left out while they are at their defaults, so that
+        configuration resolves to the same dict (and the same leaderboard fingerprints) as
+        before they existed.
         """
         out = _asdict(self)
         out["mppi"]["lambda"] = out["mppi"].pop("lambda_")
@@ -570,6 +612,7 @@ SECTIONS: dict[str, type] = {
     "detector": DetectorConfig,
     "warm_start": WarmStartConfig,
     "stabilizer": StabilizerConfig,
+    "spin_guard": SpinGuardConfig,
     "estimator": EstimatorConfig,
     "model_draws": ModelDrawsConfig,
     "identification": IdentificationConfig,
@@ -578,7 +621,7 @@ SECTIONS: dict[str, type] = {
 #: Sections added after the paper's configuration was fingerprinted: ``to_dict``
 #: leaves each out while it equals its default.
 _SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = (
-    "stabilizer", "estimator", "model_draws", "identification",
+    "stabilizer", "spin_guard", "estimator", "model_draws", "identification",
 )  # fmt: skip
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.

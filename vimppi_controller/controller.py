@@ -32,6 +32,7 @@ from vimppi_controller.mppi import (
     TemperatureParams,
     cast_tree,
 )
+from vimppi_controller.spin_guard import SpinGuard
 from vimppi_controller.stabilizer import LQRStabilizer
 
 CONFIG_FILE = "vimppi_config.yaml"
@@ -157,6 +158,16 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                 )  # fmt: skip
             except (ValueError, np.linalg.LinAlgError) as err:
                 raise ConfigError(f"stabilizer: {err}") from None
+        #: damping on the actuated joint while the pendulum spins (None: off)
+        self.spin_guard: SpinGuard | None = None
+        sg = cfg.spin_guard
+        if sg.enabled:
+            try:
+                self.spin_guard = SpinGuard(
+                    self.model_params, energy=sg.energy, release=sg.release, damping=sg.damping
+                )
+            except ValueError as err:
+                raise ConfigError(f"spin_guard: {err}") from None
         #: the velocity filter and delay compensation in front of the planner (None: off)
         self.estimator: StateEstimator | None = None
         est = cfg.estimator
@@ -236,6 +247,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             self.stabilizer.set_model(new._replace(cf1=base.cf1, cf2=base.cf2))
         if self.estimator is not None:
             self.estimator.set_model(new)
+        if self.spin_guard is not None:
+            self.spin_guard.set_model(new)
 
     def _identify(self, t: float) -> None:
         """Feed the estimator's last measurement to the identifier; hand its model on."""
@@ -267,6 +280,11 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         self._own_detections = 0  # disturbances seen while MPPI was not called (skip)
         self._mppi_stale = False  # skip: MPPI's state predates the last stabiliser call
         self._prev: tuple[float, np.ndarray, np.ndarray] | None = None  # (t, x, u) applied
+        if self.spin_guard is not None:
+            self.spin_guard.reset()
+        self._guard_calls = 0  # calls whose torque came from the spin guard
+        self._guard_entries = 0  # times the spin guard took over
+        self._guard_stale = False  # MPPI's plan predates the guard's last call
 
     def set_goal(self, x: Any) -> None:
         """Goal state ``[q1, q2, dq1, dq2]``; a new value does not recompile."""
@@ -306,7 +324,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             xs = self.estimator.estimate(xs, t)
         if self.identifier is not None:
             self._identify(t)
-        if self.stabilizer is not None:
+        if self.spin_guard is not None and self._guarded(xs):
+            u_out = self.spin_guard.torque(xs)
+        elif self.stabilizer is not None:
             u_out = self._switched_output(xs, t)
         else:
             u, self.state, self.last_info = self.planner.plan(self.params, self.state, xs, t)
@@ -316,6 +336,29 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
         if self.estimator is not None:
             self.estimator.record(t, u_out)
         return u_out
+
+    def _guarded(self, xs: np.ndarray) -> bool:
+        """Whether the spin guard holds this call; when it lets go, MPPI starts afresh.
+
+        MPPI is not called while the guard holds. Its first call after the guard lets
+        go is treated as a first call (the plan re-seeded by the warm start, no
+        detection counted), and the stabiliser's switch decides afresh.
+        """
+        guard = self.spin_guard
+        assert guard is not None
+        was_active = guard.active
+        if guard.update(xs):
+            self._guard_calls += 1
+            self._guard_entries += int(not was_active)
+            self._guard_stale = True
+            self._prev = None  # the stabiliser's disturbance test starts afresh too
+            return True
+        if self._guard_stale:
+            self.state = self.state._replace(started=jnp.asarray(False))
+            if self.stabilizer is not None:
+                self.stabilizer.reset()
+            self._guard_stale = False
+        return False
 
     def _disturbed(self, x: np.ndarray, t: float) -> bool:
         """The configured detector on the previous call's time, state and *applied* torque."""
@@ -385,8 +428,9 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
 
     @property
     def n_calls(self) -> int:
-        """Control calls since the last reset (with a stabiliser, those it handled too)."""
-        return self._calls if self.stabilizer is not None else int(self.state.n_calls)
+        """Control calls since the last reset (those the stabiliser or spin guard handled too)."""
+        own = self._calls if self.stabilizer is not None else int(self.state.n_calls)
+        return own + self._guard_calls
 
     def stats(self) -> dict[str, Any]:
         """Counters and the last step's diagnostics as plain numbers."""
@@ -402,6 +446,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             )
         if self.identifier is not None:
             out["identification"] = self.identifier.describe()
+        if self.spin_guard is not None:
+            out.update(spin_guard_calls=self._guard_calls, spin_guard_entries=self._guard_entries)
         if self.stabilizer is not None:
             out.update(
                 mppi_calls=int(self.state.n_calls),
