@@ -317,7 +317,7 @@ class SpinGuardConfig:
         release: hand back to MPPI, with a fresh plan, when the energy falls below it
             (``1 <= release < energy``). Not much lower than a reset's energy (up to
             4-6 on the acrobot): damping the actuated joint of a pendulum that turns
-            over as one rigid body (``e`` near 2) takes minutes.
+            over as one rigid body (``e`` near 2) takes about a minute.
         damping: gain [N m s] of ``tau = -damping * dq`` on the actuated joint,
             clipped to the torque limit.
     """
