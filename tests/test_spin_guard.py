@@ -72,11 +72,10 @@ def test_bad_settings_are_refused(bad: dict[str, float]) -> None:
     args = {"energy": 8.0, "release": 4.0, "damping": 1.0} | bad
     with pytest.raises(ValueError):
         SpinGuard(m.make_params("acrobot"), **args)
-    key, value = next(iter(bad.items()))
+    key = next(iter(bad))
     overrides = [f"spin_guard.{k}={v}" for k, v in args.items()]
     with pytest.raises(ConfigError, match=f"spin_guard.{key}"):
         load_config(robot="acrobot", overrides=overrides)
-    assert value is not None
 
 
 def test_damping_brings_the_spin_down_to_a_swing_up_energy() -> None:
