@@ -36,8 +36,8 @@ def test_energy_is_0_hanging_and_1_upright_at_rest(robot: str) -> None:
 
 def test_hysteresis_engages_above_energy_and_lets_go_below_release() -> None:
     g = _guard("acrobot")
-    upright_spinning = [math.pi, 0.0, 0.0, 0.0]
-    assert not g.update(upright_spinning)
+    upright_at_rest = [math.pi, 0.0, 0.0, 0.0]
+    assert not g.update(upright_at_rest)
     assert g.update(SPIN) and g.normalized_energy(SPIN) > 8.0
     # between release and energy: it keeps holding
     mid = np.array([math.pi, 0.0, 0.0, 0.0])
