@@ -127,6 +127,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="random trials before TPE models the space (default 5)",
     )
     parser.add_argument(
+        "--enqueue-base",
+        action="store_true",
+        help="run the base config as a trial first (once per study): a reference "
+        "on the tuning seeds and a known point for TPE; its values must lie in the space",
+    )
+    parser.add_argument(
         "--ship-z",
         type=float,
         default=2.0,
@@ -239,6 +245,8 @@ def _main(argv: list[str] | None) -> int:
         space = tspace.load_space(
             args.space, robot=robot, controller=args.controller, extra_fixed=fixed
         )
+        # a base outside the space is refused here, before the study is touched
+        base_point = space.base_params() if args.enqueue_base else None
         tst.check_out(out, name, storage, args.force)
         settings = tst.StudySettings(
             robot=robot,
@@ -283,6 +291,8 @@ def _main(argv: list[str] | None) -> int:
                 ex = None
             else:
                 tst.record_command(study, lb.python_command())
+                if base_point is not None and tst.enqueue_base(study, base_point):
+                    print("the base config is queued as the next trial")
                 ex = lx.make_executor(args.executor, workers, env, args.ray_address)
                 _ACTIVE.append(ex)
             try:

@@ -94,6 +94,71 @@ def test_shipped_spaces_load_for_both_robots() -> None:
         assert space.fixed == ("samples=1024",)
 
 
+def test_the_base_as_a_point_of_the_space_is_the_base_config() -> None:
+    for robot in ("acrobot", "pendubot"):
+        for name in (f"vimppi_{robot}.yaml", "vimppi_pendubot_focused.yaml"):
+            if robot not in name:
+                continue
+            space = tspace.load_space(ROOT / "configs" / "tune" / name, robot=robot)
+            point = space.base_params()
+            # Table I: a fixed temperature of 50, sigma 0.2 filling both joints, no LQR
+            assert point["mppi.lambda"] == 50.0 and point["mppi.sigma"] == 0.2
+            assert point["mppi.horizon"] == 20 and point["stabilizer.name"] == "none"
+            assert point.get("temperature", "fixed") == "fixed"
+            assert "mppi.ess_target" not in point and "stabilizer.enter" not in point
+            # every value is the base's: the trial's config is the base config itself
+            assert tspace.changed_keys(space, space.overrides(point)) == {}
+    # a switch takes the first choice whose parameters the base fits
+    space = tspace.load_space(
+        _space(
+            s={"choices": ["a", "b"], "virtual": True},
+            **{
+                "mppi.lambda": {"low": 100.0, "high": 1000.0, "when": {"s": "a"}},
+                "mppi.sigma": {"low": 0.1, "high": 0.3, "when": {"s": "b"}},
+            },
+        )
+    )
+    assert space.base_params() == {"s": "b", "mppi.sigma": 0.2}
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"mppi.sigma": {"low": 0.3, "high": 0.6}}, "base value 0.2 is outside the range"),
+        ({"mppi.smoothing_window": {"low": 2, "high": 6, "step": 2}}, "outside the range"),
+        ({"mppi.horizon": {"low": 7, "high": 31, "step": 4}}, "not on the grid 7 \\+ 4 k"),
+        ({"mppi.mppi_dt": {"choices": [0.01, 0.03]}}, "not among the choices"),
+        ({"s": {"choices": ["a"], "virtual": True},
+          "mppi.lambda": {"low": 100.0, "high": 1000.0, "when": {"s": "a"}}},
+         "params.s: no choice of this switch fits the base"),
+    ],
+)  # fmt: skip
+def test_a_base_outside_the_space_cannot_be_a_trial(params: dict, message: str) -> None:
+    space = tspace.load_space({"robot": "acrobot", "fixed": ["samples=16"], "params": params})
+    with pytest.raises(ConfigError, match=message):
+        space.base_params()
+
+
+def test_the_base_is_queued_once_and_runs_first(tmp_path: Path) -> None:
+    from vimppi_controller.tuning import study as tst
+
+    space = tspace.load_space(_space(**{"mppi.sigma": {"choices": [0.1, 0.2, 0.3]}}))
+    settings = tst.StudySettings("acrobot", "vimppi", ("simulation_v3",), (100,), 1.0,
+                                 tst.space_sha256(space), space.fixed, "quick")  # fmt: skip
+    study = tst.open_study("s", tst.default_storage(tmp_path), settings, sampler_seed=0,
+                           pruner="none")  # fmt: skip
+    point = space.base_params()
+    assert point == {"mppi.sigma": 0.2}
+    assert tst.enqueue_base(study, point)
+    assert not tst.enqueue_base(study, point)  # already queued
+    ev = _ScoresBySigma()
+    tst.run_trials(study, space, ev, ["simulation_v3"], [100], 2, lx.InlineExecutor(),
+                   progress=False)  # fmt: skip
+    assert ev.calls[0] == ("0.2", 100)  # the base ran first
+    assert study.trials[0].params == point and study.trials[0].value == pytest.approx(3.0)
+    assert not tst.enqueue_base(study, point)  # already run: not queued again
+
+
 def test_conditions_element_folding_and_best_config_round_trip(tmp_path: Path) -> None:
     space = tspace.load_space(
         _space(
@@ -196,6 +261,16 @@ def test_tune_rejects_leaderboard_seeds(tmp_path: Path, capsys) -> None:
     assert exit_.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "unknown key 'sigmaa'" in err
+    assert not (tmp_path / "o").exists()
+    # --enqueue-base with a base outside the space: refused before the study exists
+    outside = tmp_path / "outside.yaml"
+    outside.write_text(yaml.safe_dump(_space(**{"mppi.sigma": {"low": 0.3, "high": 0.6}})))
+    with pytest.raises(SystemExit) as exit_:
+        tune.main(["--robot", "acrobot", "--space", str(outside), "--enqueue-base",
+                   "--out", str(tmp_path / "o")])  # fmt: skip
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "base value 0.2 is outside the range [0.3, 0.6]" in err
     assert not (tmp_path / "o").exists()
 
 

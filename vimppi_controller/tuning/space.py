@@ -128,6 +128,66 @@ class SearchSpace:
                 whole[p.key] = vec
         return [f"{k}={_yaml_value(v)}" for k, v in sorted(whole.items())]
 
+    def base_params(self) -> dict[str, Any]:
+        """The base config as a point of the space: ``{name: value}`` for ``enqueue_trial``.
+
+        Each parameter takes the base's value (an element of a vector key); a virtual
+        switch takes its first choice under which every parameter it enables has a
+        base value in range (``temperature: fixed`` when the base has a fixed
+        ``lambda`` and no ``ess_target``); parameters whose condition does not hold
+        are left out, as ``sample`` leaves them out. A base value outside its range,
+        or a switch no choice of which fits the base, is a ``ConfigError`` saying so.
+        """
+        where = str(self.path) if self.path is not None else "search space"
+
+        def value_of(p: Param) -> tuple[Any, str | None]:
+            """The base's value of ``p`` and, when it does not fit the space, why."""
+            value = self.base_values[p.key]
+            if p.index is not None:
+                value = value[p.index]
+            elif isinstance(value, list | tuple):  # choices are scalars, like ranges
+                if len(set(value)) != 1:
+                    return value, f"the base's {p.key} = {value} is not one scalar"
+                value = value[0]  # a scalar fills both joints
+            if p.kind == "categorical":
+                ok = value in p.choices
+                return value, None if ok else f"not among the choices {list(p.choices)}"
+            if value is None or isinstance(value, bool) or not isinstance(value, int | float):
+                return value, "not a number"
+            if not p.low <= value <= p.high:
+                return value, f"outside the range [{p.low:g}, {p.high:g}]"
+            if p.kind == "int":
+                step = int(p.step) if p.step is not None else 1
+                if (int(value) - int(p.low)) % step:
+                    return value, f"not on the grid {p.low:g} + {step} k"
+            return value, None
+
+        values: dict[str, Any] = {}
+        for p in self.params:
+            if not p.active(values):
+                continue
+            if p.key is not None:
+                value, why = value_of(p)
+                if why is not None:
+                    raise ConfigError(
+                        f"{where}: params.{p.name}: the base value {value!r} is {why}: widen "
+                        "the space or run without the base as a trial"
+                    )
+                values[p.name] = int(value) if p.kind == "int" else value
+                continue
+            for choice in p.choices:
+                enabled = [q for q in self.params if q.key is not None
+                           and any(n == p.name and choice in a for n, a in q.when)]  # fmt: skip
+                if all(value_of(q)[1] is None for q in enabled):
+                    values[p.name] = choice
+                    break
+            else:
+                raise ConfigError(
+                    f"{where}: params.{p.name}: no choice of this switch fits the base "
+                    "(each enables a parameter the base has no value in range for)"
+                )
+        return values
+
     def sample(self, trial: Any) -> dict[str, Any]:
         """Sample every active parameter in file order -> ``{name: value}``."""
         values: dict[str, Any] = {}

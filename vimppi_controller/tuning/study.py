@@ -173,6 +173,22 @@ def open_study(
     return study
 
 
+def enqueue_base(study: Any, params: Mapping[str, Any]) -> bool:
+    """Queue ``params`` (``SearchSpace.base_params()``: the base config) as a trial unless
+    the study already has it (queued, running or done, in any state); return whether it
+    was queued.
+
+    The base is then scored on the tuning seeds like any trial: a reference in the
+    report's table, and a known point for TPE to model the space around.
+    """
+    params = dict(params)
+    for t in study.get_trials(deepcopy=False):
+        if params in (t.params, t.system_attrs.get("fixed_params")):  # run, or still queued
+            return False
+    study.enqueue_trial(params)
+    return True
+
+
 def record_command(study: Any, command: str) -> None:
     """Append ``command`` to the study's ``commands`` (the commands that ran its trials or
     its held-out check, listed by the report), unless it is already the last one."""
