@@ -31,8 +31,14 @@ class CostParams(NamedTuple):
 
 
 def wrap_angle(a: Any) -> Any:
-    """Wrap angles to ``[-pi, pi)``."""
-    return (a + jnp.pi) % (2.0 * jnp.pi) - jnp.pi
+    """Wrap angles to ``[-pi, pi)`` (up to rounding at the ends).
+
+    Written with ``floor``: XLA CPU's floating ``%`` is several times slower, and in
+    the 4096 x 20 control step the two wrapped angles of the cost took 0.6 of its
+    4.1 ms (results/benchmark_controller.md).
+    """
+    two_pi = 2.0 * jnp.pi
+    return a - two_pi * jnp.floor((a + jnp.pi) / two_pi)
 
 
 def error_terms(goal: Any, q1: Any, q2: Any, v1: Any, v2: Any) -> tuple[Any, Any, Any, Any]:

@@ -409,7 +409,8 @@ class Planner:
                 raise ValueError("this planner has a noise bank: pass the state's bank")
             eps = self.bank_noise(bank, key)
         else:
-            eps = jax.random.normal(key, (steps, n_act, self.samples), U.dtype)
+            # jax.random.normal's numbers bit for bit, its threefry hash fused (noise.py)
+            eps = noise.normal(key, (steps, n_act, self.samples), U.dtype)
         if self.noise_knots:
             eps = noise.interpolate_knots(eps, self.knot_matrix)
         idx = jnp.asarray(self.actuated)
@@ -433,7 +434,9 @@ class Planner:
         else:
             lam = params.lam
         w, finite = mppi_weights(S, lam)
-        dU = jnp.einsum("k,hjk->hj", w, jnp.where(finite[None, None, :], dV, 0.0))
+        # a weighted sum along the samples' own (contiguous) axis: an einsum over k made
+        # XLA transpose the (H, 2, K) noise first, 0.5 ms of a 4.1 ms step at 4096 x 20
+        dU = jnp.sum(jnp.where(finite, dV, 0.0) * w, axis=-1)
         dU = smooth_sequence(dU, self.smoothing_window)
         U_new = jnp.clip(U0 + dU, -model.torque_limit, model.torque_limit) * model.actuation
         return U_new, w, finite, lam
