@@ -35,7 +35,7 @@ def wrap_angle(a: Any) -> Any:
 
     Written with ``floor``: XLA CPU's floating ``%`` is several times slower, and in
     the 4096 x 20 control step the two wrapped angles of the cost took 0.6 of its
-    4.1 ms (results/benchmark_controller.md).
+    4.1 ms (README, "VIMPPI controller").
     """
     two_pi = 2.0 * jnp.pi
     return a - two_pi * jnp.floor((a + jnp.pi) / two_pi)

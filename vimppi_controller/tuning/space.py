@@ -147,7 +147,7 @@ class SearchSpace:
                 value = value[p.index]
             elif isinstance(value, list | tuple):  # choices are scalars, like ranges
                 if len(set(value)) != 1:
-                    return value, f"the base's {p.key} = {value} is not one scalar"
+                    return value, "a vector of different values (search its elements)"
                 value = value[0]  # a scalar fills both joints
             if p.kind == "categorical":
                 ok = value in p.choices
