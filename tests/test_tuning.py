@@ -549,6 +549,25 @@ def test_a_local_ray_start_that_times_out_is_tried_again(capsys) -> None:
         assert fake.inits == 1 and not isinstance(err.value, RuntimeError)
 
 
+def test_two_processes_opening_one_study_folder_never_see_a_half_written_manifest(
+    tmp_path: Path,
+) -> None:
+    from vimppi_controller.tuning import study as tst
+
+    out = tmp_path / "study"
+    out.mkdir()
+    # another process's manifest write in flight: its temporary dot-file, no tune.json yet
+    (out / f".{tst.MANIFEST}.99999.tmp").write_text('{"stu')
+    tst.check_out(out, "s", tst.default_storage(out), force=False)
+    info = json.loads((out / tst.MANIFEST).read_text())
+    assert info["study"] == "s"
+    # written through a file of its own, renamed: nothing of this process is left behind
+    assert sorted(p.name for p in out.iterdir()) == [f".{tst.MANIFEST}.99999.tmp", tst.MANIFEST]
+    tst.check_out(out, "s", tst.default_storage(out), force=False)  # the same study again
+    with pytest.raises(FileExistsError, match="holds the study 's'"):
+        tst.check_out(out, "other", tst.default_storage(out), force=False)
+
+
 def test_a_study_folder_stays_its_study_when_copied_or_committed(tmp_path: Path) -> None:
     """The manifest names the folder's own ``study.db`` by name, so a copy, a clone or a
     moved folder resumes; a committed folder without a manifest is recognised by its

@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -372,6 +373,15 @@ def _same_storage(out: Path, recorded: Any, storage: str) -> bool:
     return (STUDY_DB if legacy else rec) == _manifest_storage(out, storage)
 
 
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a file of this process's own, then rename it: a
+    process reading ``path`` (another process of the same study checking ``tune.json``, or
+    reading ``heldout.json``) sees the old file or the new one, never a half-written one."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def check_out(out: Path, study: str, storage: str, force: bool) -> None:
     """``DIR`` must be new, or this study's (its ``tune.json``, or its ``study.db`` where a
     committed folder has no manifest), unless ``force``."""
@@ -384,7 +394,9 @@ def check_out(out: Path, study: str, storage: str, force: bool) -> None:
                 f"{out} holds the study {info.get('study')!r} ({info.get('storage')}): "
                 "choose another --out, the same --study/--storage, or pass --force"
             )
-    elif out.is_dir() and any(p.name != STUDY_DB for p in out.iterdir()) and not force:
+    # (a dot-file is another process's write in flight, see write_atomic)
+    elif out.is_dir() and any(p.name != STUDY_DB and not p.name.startswith(".")
+                              for p in out.iterdir()) and not force:  # fmt: skip
         if not (out / STUDY_DB).is_file():
             raise FileExistsError(
                 f"{out} exists and is not a tuning folder: choose another --out or pass --force"
@@ -397,7 +409,7 @@ def check_out(out: Path, study: str, storage: str, force: bool) -> None:
             )
     out.mkdir(parents=True, exist_ok=True)
     record = {"study": study, "storage": _manifest_storage(out, storage)}
-    manifest.write_text(json.dumps(record, indent=1) + "\n")
+    write_atomic(manifest, json.dumps(record, indent=1) + "\n")
 
 
 def write_plots(study: Any, out: Path, objectives: Sequence[str]) -> dict[str, str]:
@@ -484,7 +496,7 @@ def write_report(
         cells += [json.dumps(t.params.get(n, "")) if n in t.params else "" for n in names]
         lines.append(",".join(cells))
     files["trials"] = out / "trials.csv"
-    files["trials"].write_text("\n".join(lines) + "\n")
+    write_atomic(files["trials"], "\n".join(lines) + "\n")
     best = best_trials(study)
     state = {s: sum(t.state == s for t in trials) for s in optuna.trial.TrialState}
     md = [
@@ -582,7 +594,7 @@ def write_report(
                 md.append("")
             files["heldout"] = out / "heldout.json"
             record = {"trial": top.number, "overrides": overrides, **held}
-            files["heldout"].write_text(json.dumps(record, indent=1) + "\n")
+            write_atomic(files["heldout"], json.dumps(record, indent=1) + "\n")
         header = [
             f"Tuned by scripts/tune.py, study {study.study_name!r}, trial {top.number}: "
             + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, top.values, strict=True))
@@ -606,7 +618,7 @@ def write_report(
             if stale_name != name and (out / stale_name).is_file():
                 (out / stale_name).unlink()  # written by an earlier command of this study
         files["config"] = out / name
-        files["config"].write_text(config_yaml(space, overrides, header))
+        write_atomic(files["config"], config_yaml(space, overrides, header))
         md += [
             f"Config: [`{name}`]({name}) (`extends:` the base, only the changed keys)"
             + (
@@ -621,7 +633,7 @@ def write_report(
             ),
         ]
     files["md"] = out / "summary.md"
-    files["md"].write_text("\n".join(md) + "\n")
+    write_atomic(files["md"], "\n".join(md) + "\n")
     return files
 
 
