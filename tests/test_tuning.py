@@ -95,19 +95,18 @@ def test_shipped_spaces_load_for_both_robots() -> None:
 
 
 def test_the_base_as_a_point_of_the_space_is_the_base_config() -> None:
-    for robot in ("acrobot", "pendubot"):
-        for name in (f"vimppi_{robot}.yaml", "vimppi_pendubot_focused.yaml"):
-            if robot not in name:
-                continue
-            space = tspace.load_space(ROOT / "configs" / "tune" / name, robot=robot)
-            point = space.base_params()
-            # Table I: a fixed temperature of 50, sigma 0.2 filling both joints, no LQR
-            assert point["mppi.lambda"] == 50.0 and point["mppi.sigma"] == 0.2
-            assert point["mppi.horizon"] == 20 and point["stabilizer.name"] == "none"
-            assert point.get("temperature", "fixed") == "fixed"
-            assert "mppi.ess_target" not in point and "stabilizer.enter" not in point
-            # every value is the base's: the trial's config is the base config itself
-            assert tspace.changed_keys(space, space.overrides(point)) == {}
+    shipped = [("acrobot", "vimppi_acrobot.yaml"), ("pendubot", "vimppi_pendubot.yaml"),
+               ("pendubot", "vimppi_pendubot_focused.yaml")]  # fmt: skip
+    for robot, name in shipped:
+        space = tspace.load_space(ROOT / "configs" / "tune" / name, robot=robot)
+        point = space.base_params()
+        # Table I: a fixed temperature of 50, sigma 0.2 filling both joints, no LQR
+        assert point["mppi.lambda"] == 50.0 and point["mppi.sigma"] == 0.2
+        assert point["mppi.horizon"] == 20 and point["stabilizer.name"] == "none"
+        assert point.get("temperature", "fixed") == "fixed"
+        assert "mppi.ess_target" not in point and "stabilizer.enter" not in point
+        # every value is the base's: the trial's config is the base config itself
+        assert tspace.changed_keys(space, space.overrides(point)) == {}
     # a switch takes the first choice whose parameters the base fits
     space = tspace.load_space(
         _space(
