@@ -33,6 +33,9 @@ child processes of their own as well (from this checkout), so that both sides of
 speed-up are timed the same way: in this process the same code measured 3-6 % faster
 than in a child. ``--in-process`` keeps them here. ``--variant NAME=KEY=VALUE[,KEY=VALUE]``
 adds rows of the current code with more overrides (e.g. ``noise_knots=5``).
+``--cpu N`` runs every controller (current, variants, baseline) in a child process
+confined to CPU ``N``, as ``taskset -c N`` would: XLA then runs one thread, and the
+caller's, JAX's and XLA's threads hand the call over on one CPU (README, "Threads").
 
 ``--profile`` (on with ``--all``) breaks one call into jitted pieces of the
 ``Planner`` (noise sampling, rollout, cost, weighting/update, the rest of the
@@ -62,6 +65,7 @@ import argparse
 import datetime as dt_
 import json
 import math
+import os
 import shlex
 import sys
 from collections.abc import Sequence
@@ -73,7 +77,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import jax
 import numpy as np
 
-from vimppi_controller import integrators
+from vimppi_controller import compile_cache, integrators
 from vimppi_controller.benchmarking import (
     BASELINE,
     CALL_DT,
@@ -302,6 +306,11 @@ def _code(row: dict[str, Any]) -> str:
 def _baseline_sentence(settings: dict[str, Any]) -> str:
     """How the baseline and the variants were timed (empty without them)."""
     parts = []
+    if settings.get("isolated") and not settings.get("baseline"):
+        parts.append(
+            "The controllers run each in a child process of its own from this checkout "
+            "(`scripts/benchmark_worker.py`), one call per request."
+        )
     if settings.get("baseline"):
         where = (
             "The current code's controllers (and the variants) run the same way, each in a "
@@ -314,8 +323,8 @@ def _baseline_sentence(settings: dict[str, Any]) -> str:
         )
         parts.append(
             f"*Baseline* rows are the same controllers of {settings['baseline']}, each in a child "
-            "process (`scripts/benchmark_worker.py`) taking its turn in the same rotation, one "
-            f"call per turn. {where} *Speed-up vs baseline* is the median over the rounds of "
+            "process (`scripts/benchmark_worker.py`) taking its turns in the same rotation. "
+            f"{where} *Speed-up vs baseline* is the median over the rounds of "
             "the paired ratio baseline / current (IQR beside it), *CPU speed-up* the same for "
             "CPU times."
         )
@@ -335,7 +344,12 @@ def write_markdown(path: Path, result: dict[str, Any]) -> None:
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, "
         f"JAX {m['jax']} on {m['device']}, NumPy {m['numpy']}"
-        + f", XLA CPU threads {m['xla_cpu_threads']}"
+        + (
+            f", XLA CPU threads {m['xla_cpu_threads']}"
+            if s.get("cpu") is None
+            else f"; every controller in a child process on CPU {s['cpu']} only (`--cpu`), "
+            f"XLA CPU threads there {compile_cache.xla_cpu_threads(cpus=1)}"
+        )
         + (f", `XLA_FLAGS={m['xla_flags']}`" if m["xla_flags"] else "")
         + f". Library: commit {m['library']}. Run {result['date']}; "
         f"load average at start {result['load_average']}, "
@@ -544,6 +558,12 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         metavar="NAME=KEY=VALUE[,KEY=VALUE]",
         help="extra rows of the current code with these overrides (repeatable)",
     )
+    parser.add_argument(
+        "--cpu",
+        type=int,
+        default=None,
+        help="run every controller in a child process on this CPU only (XLA: one thread)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
     parser.add_argument("--out", default=DEFAULT_OUT, help="Markdown summary")
     parser.add_argument("--force", action="store_true", help="overwrite an existing --out")
@@ -556,6 +576,14 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         value = getattr(args, name)
         if value < (0 if name == "warmup" else 1):
             parser.error(f"--{name.replace('_', '-')} must be positive, got {value}")
+    if args.cpu is not None:
+        if args.in_process:
+            parser.error("--cpu runs the controllers in child processes: drop --in-process")
+        if not hasattr(os, "sched_getaffinity"):
+            parser.error("--cpu needs CPU affinity (Linux): run without it")
+        allowed = sorted(os.sched_getaffinity(0))
+        if args.cpu not in allowed:
+            parser.error(f"--cpu {args.cpu}: this process may run on CPUs {allowed} only")
     if args.samples is None:
         args.samples = list(GRID_SAMPLES) if args.all else [4096]
     if any(k < 1 for k in args.samples):
@@ -606,12 +634,13 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
     info = machine(REPO)
     states, source = load_states(args.robot, args.states, args.start_time, REFERENCE_DIR)
     configs = grid(args)
-    isolated = args.baseline is not None and not args.in_process
+    isolated = (args.baseline is not None or args.cpu is not None) and not args.in_process
     with baseline_checkout(args.baseline, REPO) as base:
         rows, probe = measure(
             configs,
             baseline=base,
             isolate=REPO if isolated else None,
+            cpu=args.cpu,
             variants=args.variants,
             robot=args.robot,
             horizon=args.horizon,
@@ -664,6 +693,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
             "config": args.config,
             "baseline": describe_baseline(args.baseline, REPO),
             "isolated": isolated,
+            "cpu": args.cpu,
             "variants": {k: list(v) for k, v in args.variants.items()},
         },
         "targets": targets(rows),

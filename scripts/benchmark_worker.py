@@ -12,17 +12,23 @@ wherever ``sys.path`` finds it first (the parent puts the baseline's root on
 ``get_control_output(x, t)``, ``compile_s``, ``n_detections``, ``n_invalid``.
 
 Protocol, one JSON object per line: after ``init()`` the worker prints
-``{"ready": true, "compile_s": ..., "library": <package path>}``; then for each
+``{"ready": true, "compile_s": ..., "library": <package path>, "cpus": [...]}``
+(the CPUs it may run on); then for each
 request ``{"x": [4 floats], "t": float}`` on stdin it times one
 ``get_control_output(x, t)`` and prints ``{"wall": s, "cpu": s}`` (``cpu``:
 process CPU time, all threads); ``{"stats": true}`` answers the detection and
 rejected-plan counts; end of input ends it.
+
+``--cpu N`` confines the process to CPU ``N`` before it imports anything that
+starts threads (so XLA sizes its pool to that one CPU), as ``taskset -c N``
+would.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -36,7 +42,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--integrator", required=True)
     parser.add_argument("--config", default=None)
     parser.add_argument("--override", action="append", default=[], help="key=value")
+    parser.add_argument("--cpu", type=int, default=None, help="run on this CPU only")
     args = parser.parse_args(argv)
+    if args.cpu is not None:
+        os.sched_setaffinity(0, {args.cpu})  # one thread so far: the whole process moves
 
     import numpy as np
 
@@ -52,6 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = sys.stdout
     ready = {"ready": True, "compile_s": controller.compile_s}
     ready["library"] = str(vimppi_controller.__file__)
+    ready["cpus"] = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
     print(json.dumps(ready), file=out, flush=True)
     for line in sys.stdin:
         request = json.loads(line)

@@ -9,6 +9,7 @@ import contextlib
 import io
 import json
 import math
+import os
 from pathlib import Path
 
 import jax
@@ -267,6 +268,32 @@ def test_in_process_keeps_the_current_code_here(tmp_path: Path, monkeypatch) -> 
     assert result["settings"]["isolated"] is True
     # the current code from this checkout with its own compilation cache, then the baseline
     assert roots == [(bench.REPO, True), (here, False)]
+
+
+def test_cpu_confines_every_controller_to_one_cpu(tmp_path: Path, monkeypatch) -> None:
+    """``--cpu N``: the current code and the baseline each run in a child process that may
+    use CPU ``N`` only (as ``taskset -c N``); this process keeps its CPUs."""
+    children: list[bm.Worker] = []
+    worker = bm.Worker
+
+    def recording(*args, **kwargs):
+        children.append(worker(*args, **kwargs))
+        return children[-1]
+
+    monkeypatch.setattr(bm, "Worker", recording)
+    before = sorted(os.sched_getaffinity(0))
+    cpu = before[-1]
+    out = tmp_path / "c.md"
+    argv = [*TINY, "--no-euler", "--cpu", str(cpu), "--baseline", str(SCRIPT.parents[1])]
+    result = _run([*argv, "--out", str(out)])
+    assert [c.cpus for c in children] == [[cpu], [cpu]]  # the current code's, the baseline's
+    assert result["settings"]["cpu"] == cpu and result["settings"]["isolated"] is True
+    assert f"on CPU {cpu} only (`--cpu`)" in out.read_text()
+    assert sorted(os.sched_getaffinity(0)) == before
+    with pytest.raises(SystemExit):
+        bench.parse_args([*TINY, "--cpu", str(max(before) + 1), "--no-write"])
+    with pytest.raises(SystemExit):
+        bench.parse_args([*TINY, "--cpu", str(cpu), "--in-process", "--no-write"])
 
 
 def test_baseline_must_be_a_folder_or_revision(tmp_path: Path) -> None:

@@ -200,7 +200,9 @@ class Worker:
     ``get_control_output`` call (the pipe is not timed; this process waits
     meanwhile, as it waits for its own calls). ``own_cache``: the checkout's code
     keeps its compilation cache (this library's); otherwise (older code, which has
-    none) JAX's variable gives it one.
+    none) JAX's variable gives it one. ``cpu``: the child runs on that CPU only
+    (``benchmark_worker.py --cpu``), so XLA gives it one thread unless
+    ``PJRT_NPROC`` says otherwise.
     """
 
     def __init__(
@@ -214,6 +216,7 @@ class Worker:
         config: str | None = None,
         overrides: Sequence[str] = (),
         own_cache: bool = False,
+        cpu: int | None = None,
     ) -> None:
         self.states = np.asarray(states, dtype=float)
         self.i = 0
@@ -225,13 +228,16 @@ class Worker:
             cmd += ["--config", config]
         for item in overrides:
             cmd += ["--override", item]
+        if cpu is not None:
+            cmd += ["--cpu", str(cpu)]
         env = dict(os.environ)
         cache = compile_cache.cache_dir()
         if not own_cache and cache is not None and "JAX_COMPILATION_CACHE_DIR" not in env:
             # older code has no cache of its own: JAX's variable gives its steps one (the
             # same executables, loaded instead of compiled, in a later benchmark run), per
             # thread count as the library's own
-            baseline_cache = cache / "baseline" / compile_cache.thread_subdir()
+            threads = compile_cache.xla_cpu_threads(cpus=None if cpu is None else 1)
+            baseline_cache = cache / "baseline" / f"xla-cpu-threads-{threads}"
             env["JAX_COMPILATION_CACHE_DIR"] = str(baseline_cache)
         env["PYTHONPATH"] = os.pathsep.join(
             [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]
@@ -248,6 +254,7 @@ class Worker:
                 "code (give a checkout or folder whose vimppi_controller/ it can import)"
             )
         self.compile_s = float(ready["compile_s"])
+        self.cpus: list[int] | None = ready.get("cpus")  # the CPUs the child may run on
 
     def _read(self) -> dict[str, Any]:
         assert self.proc.stdout is not None
@@ -395,6 +402,7 @@ def measure(
     variants: dict[str, tuple[str, ...]] | None = None,
     progress: bool = True,
     isolate: Path | None = None,
+    cpu: int | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """Time ``get_control_output`` for each ``(samples, integrator)``, interleaved.
 
@@ -409,8 +417,11 @@ def measure(
     controllers (and the variants) then run in child processes too, as the baseline
     does, so that both sides of a speed-up are timed the same way (a controller in
     this process measured 3-6 % faster than the same code in a child: README,
-    "VIMPPI controller").
+    "VIMPPI controller"). ``cpu``: every child runs on that CPU only (``Worker``);
+    it needs ``isolate`` for the current code's controllers.
     """
+    if cpu is not None and isolate is None:
+        raise ValueError("cpu needs isolate: only child processes are confined to a CPU")
     rounds = calls if rounds is None else rounds
     per_round = max(1, math.ceil(calls / rounds))
     variants = variants or {}
@@ -428,12 +439,13 @@ def measure(
             if code == "baseline":
                 assert baseline is not None
                 runner: Replay | Worker = Worker(
-                    baseline, robot, samples, horizon, integ, states, config, extra
+                    baseline, robot, samples, horizon, integ, states, config, extra, cpu=cpu
                 )
             elif isolate is not None:
                 runner = Worker(
-                    isolate, robot, samples, horizon, integ, states, config, extra, own_cache=True
-                )
+                    isolate, robot, samples, horizon, integ, states, config, extra,
+                    own_cache=True, cpu=cpu,
+                )  # fmt: skip
             else:
                 runner = Replay(
                     make_controller(robot, samples, horizon, integ, config, extra), states

@@ -71,16 +71,19 @@ def cache_dir(setting: str | os.PathLike[str] | None = None) -> Path | None:
     return Path(value).expanduser()
 
 
-def xla_cpu_threads() -> int:
+def xla_cpu_threads(cpus: int | None = None) -> int:
     """The thread count XLA's CPU client gets in this process.
 
     ``PJRT_NPROC`` (else ``NPROC``) when set to a positive integer, else the CPUs this
-    process may run on. It is fixed when JAX first uses its CPU back end.
+    process may run on (``cpus``: for a process that may run on that many). It is
+    fixed when JAX first uses its CPU back end.
     """
     for var in THREAD_VARS:
         value = os.environ.get(var, "").strip()
         if value.isdigit() and int(value) > 0:
             return int(value)
+    if cpus is not None:
+        return cpus
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
