@@ -507,9 +507,12 @@ class Planner:
         else:
             lam = params.lam
         w, finite = mppi_weights(S, lam)
-        # a weighted sum along the samples' own (contiguous) axis: an einsum over k made
-        # XLA transpose the (H, 2, K) noise first, 0.5 ms of a 4.1 ms step at 4096 x 20
-        dU = jnp.sum(jnp.where(finite, dV, 0.0) * w, axis=-1)
+        # the weighted sum over the samples as a matrix-vector product along their own
+        # (contiguous) axis: an einsum over k made XLA transpose the (H, 2, K) noise
+        # first (0.5 ms of a 4.1 ms step at 4096 x 20), a reduction fusion of the
+        # product was slower than XLA's matrix-vector product (costs.sum_rows)
+        kept = jnp.where(finite, dV, 0.0)
+        dU = (kept.reshape(-1, kept.shape[-1]) @ w).reshape(kept.shape[:-1])
         dU = smooth_sequence(dU, self.smoothing_window)
         U_new = jnp.clip(U0 + dU, -model.torque_limit, model.torque_limit) * model.actuation
         return U_new, w, finite, lam
