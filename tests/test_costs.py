@@ -64,3 +64,15 @@ def test_wrap_matches_the_modulo_form():
     w32 = np.asarray(costs.wrap_angle(jnp.asarray(a, jnp.float32)))
     d32 = np.abs(w32 - ref)
     assert np.minimum(d32, np.abs(d32 - 2.0 * np.pi)).max() < 1e-5
+
+
+@pytest.mark.parametrize("rows", [0, 1, 19, 40])
+def test_sum_rows_is_the_sum_over_the_rows(rows):
+    """``sum_rows`` (a matrix-vector product) sums as ``np.sum(a, 0)`` does, empty arrays too."""
+    a = np.random.default_rng(rows).normal(size=(rows, 37))
+    got = np.asarray(costs.sum_rows(jnp.asarray(a, jnp.float64)))
+    assert got.shape == (37,)
+    np.testing.assert_allclose(got, a.sum(0), rtol=1e-13, atol=1e-13)
+    got32 = np.asarray(costs.sum_rows(jnp.asarray(a, jnp.float32)))
+    assert got32.dtype == np.float32
+    np.testing.assert_allclose(got32, a.sum(0), rtol=1e-5, atol=1e-5 * max(rows, 1))
