@@ -35,7 +35,8 @@ than in a child. ``--in-process`` keeps them here. ``--variant NAME=KEY=VALUE[,K
 adds rows of the current code with more overrides (e.g. ``noise_knots=5``).
 ``--cpu N`` runs every controller (current, variants, baseline) in a child process
 confined to CPU ``N``, as ``taskset -c N`` would: XLA then runs one thread, and the
-caller's, JAX's and XLA's threads hand the call over on one CPU (README, "Threads").
+caller's, JAX's and XLA's threads hand the call over on one CPU (README, "One CPU, in
+a control loop").
 
 ``--profile`` (on with ``--all``) breaks one call into jitted pieces of the
 ``Planner`` (noise sampling, rollout, cost, weighting/update, the rest of the
