@@ -236,8 +236,8 @@ class Worker:
             # older code has no cache of its own: JAX's variable gives its steps one (the
             # same executables, loaded instead of compiled, in a later benchmark run), per
             # thread count as the library's own
-            threads = compile_cache.xla_cpu_threads(cpus=None if cpu is None else 1)
-            baseline_cache = cache / "baseline" / f"xla-cpu-threads-{threads}"
+            subdir = compile_cache.thread_subdir(cpus=None if cpu is None else 1)
+            baseline_cache = cache / "baseline" / subdir
             env["JAX_COMPILATION_CACHE_DIR"] = str(baseline_cache)
         env["PYTHONPATH"] = os.pathsep.join(
             [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]

@@ -90,9 +90,10 @@ def xla_cpu_threads(cpus: int | None = None) -> int:
         return os.cpu_count() or 1
 
 
-def thread_subdir() -> str:
-    """``xla-cpu-threads-N``: the cache subdirectory of this process's XLA thread count."""
-    return f"xla-cpu-threads-{xla_cpu_threads()}"
+def thread_subdir(cpus: int | None = None) -> str:
+    """``xla-cpu-threads-N``: the cache subdirectory of this process's XLA thread count
+    (``cpus``: of a process that may run on that many CPUs, ``xla_cpu_threads``)."""
+    return f"xla-cpu-threads-{xla_cpu_threads(cpus)}"
 
 
 def enable(setting: str | os.PathLike[str] | None = None) -> Path | None:

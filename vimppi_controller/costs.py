@@ -58,11 +58,11 @@ def _weighted(w: Any, e: tuple[Any, ...]) -> Any:
 def sum_rows(a: Any) -> Any:
     """``a`` ``(n, K)`` summed over its ``n`` rows, ``(K,)``: a vector of ones times ``a``.
 
-    The same sum as ``jnp.sum(a, 0)``; XLA CPU computes it as a matrix-vector
-    product instead of a reduction fusion, which made the whole control step
-    1.10-1.15 times faster at 1024 x 20 and 1.23 times at 4096 x 20 (together with
-    the update's weighted sum written the same way, ``mppi.Planner.update``;
-    README, "VIMPPI controller").
+    The same sum as ``jnp.sum(a, 0)`` (added in another order); XLA CPU computes it
+    as a matrix-vector product instead of a reduction fusion, which made the whole
+    control step 1.14 times faster at 1024 x 20 and 1.17 times at 4096 x 20 on one
+    CPU (together with the update's weighted sum written the same way,
+    ``mppi.Planner.update``; README, "Sums as matrix-vector products").
     """
     return jnp.ones((a.shape[0],), a.dtype) @ a
 
