@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.conftest import shared_file
+from tests.conftest import ROOT, shared_file
 from vimppi_controller import registry
 from vimppi_controller.config import CONFIG_DIR, ConfigError, load_config
 from vimppi_controller.controller import CONFIG_FILE, VIMPPIController
@@ -16,6 +16,7 @@ from vimppi_controller.harness.episode import run_episode
 from vimppi_controller.harness.scoring import up_mask
 
 UPRIGHT = np.array([math.pi, 0.0, 0.0, 0.0])
+RESULTS = ROOT / "results"
 
 
 # -- configs -----------------------------------------------------------------------------
@@ -33,6 +34,18 @@ def test_robot_configs_hold_table_one():
         assert m.integrator == "variational"
         assert (cfg.detector.name, cfg.detector.threshold) == ("call_gap", 0.02)
         assert cfg.warm_start.name == "zero"
+
+
+def test_smooth_configs_change_two_knobs_and_add_the_guard():
+    """``<robot>_smooth``: Table I with the update smoothed and a softer temperature, and the
+    configs of the committed ``vimppi-smooth`` rows of ``results/leaderboard_paper/``."""
+    for robot in ("pendubot", "acrobot"):
+        smooth = load_config(f"{robot}_smooth")
+        changed = ["lambda=5000.0", "smoothing_window=4", "spin_guard.energy=8.0"]
+        assert smooth == load_config(robot, overrides=changed)
+        assert smooth != load_config(robot)
+        run = RESULTS / "leaderboard_paper" / robot / "data" / "vimppi-smooth" / "seed_0"
+        assert load_config(yaml.safe_load((run / CONFIG_FILE).read_text())) == smooth
 
 
 def test_hardware_configs():
