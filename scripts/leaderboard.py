@@ -46,6 +46,7 @@ from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
+from vimppi_controller.twin import cli as twin_cli
 
 #: Settings of ``--quick``: a few minutes on a 2-core machine, no policy file needed.
 QUICK = {
@@ -101,11 +102,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--protocol",
         default="simulation_v3",
-        choices=["simulation_v3", "hardware_model"],
-        help="simulation_v3 (default): the RealAIGym simulation stage; hardware_model: the "
-        "identified hardware model as the plant, the controller at 200 Hz, velocity noise, "
-        "delay and a motor lag (the options below; each controller keeps its own model)",
+        choices=["simulation_v3", "hardware_model", *twin_cli.HARDWARE_PROTOCOLS],
+        help="simulation_v3 (default): the RealAIGym simulation stage; hardware_model: a "
+        "stress run (the identified hardware model as the plant, the controller at 200 Hz, "
+        "velocity noise, a 20 ms delay and a motor lag; uncalibrated); icra2025_hardware / "
+        "iros2024_hardware: the hardware stages on the calibrated twin of the real robot",
     )
+    twin_cli.add_twin_arguments(parser)
     defaults = HARDWARE_DEFAULTS
     parser.add_argument(
         "--velocity-noise",
@@ -227,7 +230,15 @@ def _resolve(args: argparse.Namespace) -> dict:
         "control_dt": args.control_dt,
     }
     given = {k: v for k, v in stress.items() if v is not None}
-    if args.protocol == "hardware_model":
+    protocols = twin_cli.hardware_protocols(args, robots)
+    if protocols is not None:
+        if given:
+            flags = ", ".join("--" + k.replace("_", "-") for k in given)
+            raise ValueError(f"{flags} apply to --protocol hardware_model only")
+        protocol = protocols
+        if args.t_final is None:  # the stage's own length (60 s ICRA, 10 s IROS)
+            t_final = next(iter(protocols.values())).t_final
+    elif args.protocol == "hardware_model":
         protocol = hardware_model_protocol(**given)
     elif given:
         flags = ", ".join("--" + k.replace("_", "-") for k in given)
@@ -325,9 +336,10 @@ def main(argv: list[str] | None = None) -> int:
                 policy=opts["policies"][robot],
                 labels=opts["labels"],
             )
+            proto = opts["protocol"]
             all_runs += lb.build_runs(
                 robot, specs, opts["seeds"], opts["t_final"], identities=identities,
-                protocol=opts["protocol"],
+                protocol=proto[robot] if isinstance(proto, dict) else proto,
             )  # fmt: skip
         for robot in opts["robots"]:
             lbs.check_summary_writable(lb.robot_dir(out, robot), args.force)

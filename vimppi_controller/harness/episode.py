@@ -29,6 +29,8 @@ from vimppi_controller.harness.trajectory import write_csv, write_scores_json
 
 #: Files of a saved run.
 CSV_NAME = "sim_swingup.csv"
+#: The hardware loop's own record (``twin`` protocols), in the official hardware layout.
+HARDWARE_CSV_NAME = "trajectory.csv"
 SCORES_NAME = "scores.json"
 PLOT_NAME = "timeseries.png"
 GIF_NAME = "sim_video.gif"
@@ -50,7 +52,11 @@ class EpisodeResult:
         wall_s: wall time of the simulation loop [s].
         latencies_s: wall time of every call into the controller [s]
             (``get_control_output_`` calls made by the wrapper, or the
-            simulator's ``get_control_output`` calls without perturbation).
+            simulator's ``get_control_output`` calls without perturbation);
+            on a hardware protocol the computation time each call was charged.
+        metadata: more keys for the summary (a hardware protocol's event counts).
+        hardware_record: a hardware protocol's loop record (``twin.loop.LoopResult``),
+            written as the official ``trajectory.csv`` by ``save_run``.
     """
 
     robot: str
@@ -65,6 +71,7 @@ class EpisodeResult:
     wall_s: float
     latencies_s: np.ndarray
     metadata: dict[str, Any] = field(default_factory=dict)
+    hardware_record: Any = None
 
     @property
     def us_per_step(self) -> float:
@@ -128,9 +135,17 @@ def run_episode(
             in the simulation stage).
         pos_limit, vel_limit: forced-reset limits (off in the simulation stage).
         protocol: plant, step, control rate and imperfections
-            (``harness.stage``; default the simulation stage itself).
+            (``harness.stage``; default the simulation stage itself), or a
+            hardware-stage protocol on the twin (``twin.protocols``), which runs its
+            own loop (``params``, ``pos_limit``, ``vel_limit`` and the wrapper
+            settings are then the protocol's).
     """
     m.check_robot(robot)
+    if getattr(protocol, "hardware", False):
+        # a hardware-stage protocol on the twin (``twin.protocols``): its own loop
+        if call_init:
+            controller.init()
+        return protocol.episode(controller, robot, seed, t_final=t_final, progress=progress)
     plant = protocol.plant_params() if params is None else params
     if call_init:
         controller.init()
@@ -187,7 +202,8 @@ def run_episode(
 def existing_run_files(out_dir: str | Path) -> list[Path]:
     """Files of a saved run already present in ``out_dir``."""
     out = Path(out_dir)
-    return [out / n for n in (CSV_NAME, SCORES_NAME, PLOT_NAME, GIF_NAME) if (out / n).exists()]
+    names = (CSV_NAME, HARDWARE_CSV_NAME, SCORES_NAME, PLOT_NAME, GIF_NAME)
+    return [out / n for n in names if (out / n).exists()]
 
 
 def save_run(
@@ -223,6 +239,8 @@ def save_run(
         )
     out.mkdir(parents=True, exist_ok=True)
     written = {"csv": write_csv(out / CSV_NAME, result.T, result.X, result.U)}
+    if result.hardware_record is not None:
+        written["trajectory"] = result.hardware_record.write_trajectory(out / HARDWARE_CSV_NAME)
     record = result.summary()
     if extra:
         record = {**extra, **record}

@@ -186,6 +186,9 @@ class PerturbationWrapper(AbstractController):  # type: ignore[misc, valid-type]
         pos_limit: |q| [rad] beyond which a reset is forced (``None``: off).
         vel_limit: |dq| [rad/s] beyond which a reset is forced (``None``: off).
         pid_pos_contribution_limit: clip of the PID's P term per joint [Nm].
+        shift_after_limit_reset: a limit-forced reset pushes every later scheduled
+            reset back by ``reset_length`` (the time it took), as the ICRA 2025 wrapper
+            does (SPEC section 10).
         goal: accepted for signature compatibility; unused, as upstream.
     """
 
@@ -206,6 +209,7 @@ class PerturbationWrapper(AbstractController):  # type: ignore[misc, valid-type]
         pos_limit: float | None = None,
         vel_limit: float | None = None,
         pid_pos_contribution_limit: Sequence[float] = (math.inf, math.inf),
+        shift_after_limit_reset: bool = False,
         goal: Sequence[float] = (math.pi, 0.0, 0.0, 0.0),
     ) -> None:
         super().__init__()
@@ -226,14 +230,15 @@ class PerturbationWrapper(AbstractController):  # type: ignore[misc, valid-type]
         self.pos_limit = math.inf if pos_limit is None else float(pos_limit)
         self.vel_limit = math.inf if vel_limit is None else float(vel_limit)
         self._limits_on = self.pos_limit < math.inf or self.vel_limit < math.inf
+        self.shift_after_limit_reset = bool(shift_after_limit_reset)
         self.pid_controller = ResetPID(
             kp, ki, kd, pid_dt, self._grav_p.torque_limit, pid_pos_contribution_limit
         )
-        # the official wrapper appends inf so the schedule index never runs out
-        self._times = [float(v) for v in schedule.reset_times] + [math.inf]
         self._restart()
 
     def _restart(self) -> None:
+        # the official wrapper appends inf so the schedule index never runs out
+        self._times = [float(v) for v in self.schedule.reset_times] + [math.inf]
         self.reset_mode = False
         self.use_gravity_compensation = False
         self.reset_timer = 0.0
@@ -291,6 +296,9 @@ class PerturbationWrapper(AbstractController):  # type: ignore[misc, valid-type]
             ):
                 self._start_reset(self.n_disturbances + self._extra_counter, t, "limit")
                 self._extra_counter += 1
+                if self.shift_after_limit_reset:
+                    for k in range(self.schedule_counter, self.n_disturbances):
+                        self._times[k] += self.reset_length
         if self.reset_mode and self.reset_timer > self.reset_length:
             self.reset_mode = False
             self.use_gravity_compensation = False

@@ -246,13 +246,21 @@ def _pm(mean: Any, std: Any, digits: int = 2) -> str:
 def _stage_text(stages: Sequence[Mapping[str, Any]]) -> str:
     """The plant and loop of the runs (the simulation stage when they do not say)."""
     from vimppi_controller.harness.stage import StageProtocol
+    from vimppi_controller.leaderboard import hardware
 
-    texts = sorted({StageProtocol(**dict(s)).describe() for s in stages})
+    texts = sorted(
+        {
+            hardware.stage_text(s) if "twin" in s else StageProtocol(**dict(s)).describe()
+            for s in stages
+        }
+    )
     return "; ".join(texts) or StageProtocol().describe()
 
 
 def protocol_text(robot: str, proto: Mapping[str, Any]) -> str:
     """The protocol paragraph stated at the top of a table."""
+    from vimppi_controller.leaderboard import hardware
+
     runs = "/".join(str(n) for n in proto["runs"])
     t = "/".join(_fmt(v, 0) if float(v).is_integer() else _fmt(v) for v in proto["t_final"])
     mppi = ", ".join(
@@ -276,7 +284,8 @@ def protocol_text(robot: str, proto: Mapping[str, Any]) -> str:
         f"**Protocol ({robot}).** {runs} runs per controller, seeds {proto['seeds']} (run i of "
         f"every controller has the same perturbation schedule, that of `np.random.seed(seed)`), "
         f"{t} s per run, {_stage_text(proto.get('stage') or [])} from rest, "
-        f"15 random resets of 0.2 s, scores of the official trajectory file. "
+        + ("" if hardware.is_hardware(proto.get("stage") or []) else "15 random resets of 0.2 s, ")
+        + "scores of the official trajectory file. "
         + (f"MPPI: {mppi}. " if mppi else "")
         + f"Machine: {', '.join(proto['cpu'])}, {cores} cores, "
         f"{'/'.join(str(w) for w in proto['workers'])} worker process(es){load_text}. "
@@ -384,7 +393,17 @@ def _markdown(
     official = all(st.get("name", "simulation_v3") == "simulation_v3" for st in proto["stage"])
     # the paper's numbers and the upstream reference runs belong to the simulation stage only
     paper = PAPER_RESULTS.get(robot, {}) if official else {}
-    title = "simulation stage" if official else "hardware-model stress run"
+    from vimppi_controller.leaderboard import hardware
+
+    twin = hardware.is_hardware(proto["stage"])
+    title = (
+        "simulation stage"
+        if official
+        else "hardware stage on the twin"
+        if twin
+        else "hardware-model stress run"
+    )
+    n_dist = max([int(s.get("n_disturbances", 15)) for s in proto["stage"]] or [15])
     lines = [GENERATED_MARK, "", f"# Leaderboard: {robot} ({title})", ""]
     lines += [protocol_text(robot, proto), ""]
     lines += [
@@ -408,8 +427,8 @@ def _markdown(
     )
     lines += [
         "",
-        f"Sorted by mean uptime. Mean +- population std over the runs; {paper_text}. With 15 "
-        f"disturbances a perfect controller shows 16 swing-ups. Latency: median over runs of "
+        f"Sorted by mean uptime. Mean +- population std over the runs; {paper_text}. With {n_dist} "
+        f"disturbances a perfect controller shows {n_dist + 1} swing-ups. Latency: median over runs of "
         f"each run's median controller call; wall per run includes building the controller "
         f"(and compiling its step the first time in a process).",
     ]
@@ -426,6 +445,8 @@ def _markdown(
         ]
         missing += [f"{name} ({why})" for name, why in PAPER_NOT_RUN.items()]
         lines += ["", "Paper rows not run here: " + "; ".join(missing) + "."]
+    if twin:
+        lines += hardware.markdown_lines(robot, proto["stage"], runs)
     for line in notes:
         lines += ["", line]
     mixed = [r["controller"] for r in rows if "mixed" in (r["samples"], r["horizon"], r["t_final"])]

@@ -184,6 +184,9 @@ class TwinModel:
         object.__setattr__(self, "uncertainty", spread)
         object.__setattr__(self, "source", dict(self.source))
 
+    def __hash__(self) -> int:
+        return hash(self.to_yaml())
+
     # -- the physics ------------------------------------------------------------------
     def plant_params(self) -> m.ModelParams:
         """The plant for the simulator: both motors, [6, 6] N m (the loop's clip)."""
@@ -345,7 +348,9 @@ def twin_from_dict(data: Mapping[str, Any], where: str = "twin") -> TwinModel:
 
 def available_twins() -> list[str]:
     """Names of the shipped twin configs (``configs/twin/*.yaml``)."""
-    return sorted(p.stem for p in TWIN_CONFIG_DIR.glob("*.yaml")) if TWIN_CONFIG_DIR.is_dir() else []
+    return (
+        sorted(p.stem for p in TWIN_CONFIG_DIR.glob("*.yaml")) if TWIN_CONFIG_DIR.is_dir() else []
+    )
 
 
 def load_twin(source: str | Path) -> TwinModel:
@@ -418,8 +423,12 @@ def lagged_rk4_step(
     q1, q2, v1, v2 = x
     hh = 0.5 * h
     a1, a2, a3, a4 = f(p, q1, q2, v1, v2, u0[0], u0[1], math)
-    b1, b2, b3, b4 = f(p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, uh[0], uh[1], math)
-    c1, c2, c3, c4 = f(p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, uh[0], uh[1], math)
+    b1, b2, b3, b4 = f(
+        p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, uh[0], uh[1], math
+    )
+    c1, c2, c3, c4 = f(
+        p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, uh[0], uh[1], math
+    )
     d1_, d2_, d3, d4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, u1[0], u1[1], math)
     x_next = (
         q1 + h * ((a1 + 2.0 * (b1 + c1) + d1_) / 6.0),
