@@ -427,10 +427,10 @@ def _markdown(
     )
     lines += [
         "",
-        f"Sorted by mean uptime. Mean +- population std over the runs; {paper_text}. With {n_dist} "
-        f"disturbances a perfect controller shows {n_dist + 1} swing-ups. Latency: median over runs of "
-        f"each run's median controller call; wall per run includes building the controller "
-        f"(and compiling its step the first time in a process).",
+        f"Sorted by mean uptime. Mean +- population std over the runs; {paper_text}. With "
+        f"{n_dist} disturbances a perfect controller shows {n_dist + 1} swing-ups. Latency: "
+        f"median over runs of each run's median controller call; wall per run includes "
+        f"building the controller (and compiling its step the first time in a process).",
     ]
     if official and any(float(t) != 60.0 for t in proto["t_final"]):
         lines += [
