@@ -33,6 +33,7 @@ from vimppi_controller import model as m
 from vimppi_controller import registry
 from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.harness.episode import existing_run_files, run_episode, save_run
+from vimppi_controller.twin import cli as twin_cli
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,7 +45,12 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"registered controller: {', '.join(sorted(registry.CONTROLLERS))}",
     )
     parser.add_argument("--seed", type=int, default=0, help="perturbation (and controller) seed")
-    parser.add_argument("--t-final", type=float, default=60.0, help="run length [s] (default 60)")
+    parser.add_argument(
+        "--t-final",
+        type=float,
+        default=None,
+        help="run length [s] (default 60; the hardware protocols' own: 60 / 10)",
+    )
     parser.add_argument("--out", required=True, help="output directory of the run")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run in --out")
     parser.add_argument("--config", default=None, help="controller YAML config")
@@ -64,6 +70,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--gif", action="store_true", help="also write sim_video.gif (slow)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.add_argument(
+        "--protocol",
+        default="simulation_v3",
+        choices=["simulation_v3", *twin_cli.HARDWARE_PROTOCOLS],
+        help="simulation_v3 (default), or a hardware stage on the calibrated twin of the real "
+        "robot (icra2025_hardware: 60 s, 10 resets of 1 s; iros2024_hardware: 10 s, pulses)",
+    )
+    twin_cli.add_twin_arguments(parser)
     return parser
 
 
@@ -97,8 +111,17 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         overrides = overrides_from(args)
     except ValueError as e:
         parser.error(str(e))
-    if not args.t_final > 0:
-        parser.error(f"--t-final must be positive, got {args.t_final}")
+    protocols = twin_cli.hardware_protocols(args, [args.robot])
+    protocol = None if protocols is None else protocols[args.robot]
+    if protocol is not None and args.no_perturbation:
+        parser.error("--no-perturbation applies to --protocol simulation_v3 only")
+    t_final = (
+        args.t_final
+        if args.t_final is not None
+        else (protocol.t_final if protocol is not None else 60.0)
+    )
+    if not t_final > 0:
+        parser.error(f"--t-final must be positive, got {t_final}")
     out = Path(args.out)
     present = existing_run_files(out)
     if present and not args.force:
@@ -119,9 +142,10 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         controller,
         args.robot,
         seed=args.seed,
-        t_final=args.t_final,
+        t_final=t_final,
         perturbed=not args.no_perturbation,
         progress=not args.no_progress,
+        **({} if protocol is None else {"protocol": protocol}),
     )
     extra = {
         "controller": args.controller,

@@ -23,6 +23,7 @@ existing run is refused unless ``--force``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import json
 import sys
@@ -38,6 +39,7 @@ matplotlib.use("Agg")
 
 from vimppi_controller import model as m
 from vimppi_controller.harness.episode import CSV_NAME, existing_run_files, run_episode, save_run
+from vimppi_controller.twin import cli as twin_cli
 
 #: Keys the official leaderboard scripts read from ``leaderboard_config``.
 LEADERBOARD_KEYS = (
@@ -121,8 +123,13 @@ def run_entry(
     gif: bool = False,
     progress: bool = True,
     force: bool = False,
+    protocol: Any = None,
 ) -> dict[str, Any]:
     """Run the entry's controller for one episode and save it under ``run_dir(out, ...)``.
+
+    ``protocol``: ``None`` for the simulation stage, or a hardware protocol on the twin
+    (``twin.protocols``), which runs the entry at its ``dt`` unless the protocol fixes a
+    period.
 
     Returns:
         A summary: ``uptime_s``, ``n_swingups``, ``realai_score``, ``wall_s``, the
@@ -140,9 +147,15 @@ def run_entry(
         )
     name = entry_robot(module, robot)
     controller = module.controller
+    kwargs: dict[str, Any] = {}
+    if protocol is not None:
+        if protocol.period is None and getattr(module, "dt", None):
+            protocol = dataclasses.replace(protocol, period=float(module.dt))
+        kwargs["protocol"] = protocol
     result = run_episode(
-        controller, name, seed=seed, t_final=t_final, perturbed=perturbed, progress=progress
-    )
+        controller, name, seed=seed, t_final=t_final, perturbed=perturbed, progress=progress,
+        call_init=protocol is None, **kwargs,  # the hardware loop does not call init()
+    )  # fmt: skip
     extra = {
         "controller": config["name"],
         "entry": getattr(module, "__file__", None),
@@ -175,6 +188,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--gif", action="store_true", help="also write sim_video.gif (slow)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run")
+    parser.add_argument(
+        "--protocol",
+        default="simulation_v3",
+        choices=["simulation_v3", *twin_cli.HARDWARE_PROTOCOLS],
+        help="simulation_v3 (default), or a hardware stage on the calibrated twin of the real "
+        "robot (the entry runs at its dt)",
+    )
+    twin_cli.add_twin_arguments(parser)
     return parser
 
 
@@ -190,6 +211,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(str(e))
     try:
         module = load_entry(args.entry)
+        robot = entry_robot(module, args.robot)
+        protocols = twin_cli.hardware_protocols(args, [robot])
         summary = run_entry(
             module,
             args.out,
@@ -200,6 +223,7 @@ def main(argv: list[str] | None = None) -> int:
             gif=args.gif,
             progress=not args.no_progress,
             force=args.force,
+            protocol=None if protocols is None else protocols[robot],
         )
     except (FileNotFoundError, FileExistsError, ValueError) as e:
         parser.error(str(e))
