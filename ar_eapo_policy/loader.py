@@ -34,11 +34,21 @@ source you trust. Every loading error is a :class:`PolicyFileError` (a
 The actor is rebuilt from the ``policy.pth`` state dict::
 
     mlp_extractor.policy_net.{0,2,...}   Linear layers, hidden activation between
-    action_net                           Linear, latent -> 1 (the mean action)
+    action_net                           Linear, latent -> 1 or 2 (the mean action)
+
+The action has one value (:data:`ACTION_DIM`: the torque of the actuated joint; the
+V3 and IROS 2024 policies, the project's own) or, for files of the official format
+only, two (:data:`HARDWARE_ACTION_DIM`: one torque per joint, value ``i`` driving
+joint ``i``; the ICRA 2025 hardware policies, whose second component drives the
+passive joint within a small limit). A 2-D action of any other file is refused: its
+meaning (which joint, which limit) is a convention of the upstream hardware
+controller that a plain SB3 save does not carry.
 
 The official files are also recognised by content (:data:`KNOWN_POLICY_FILES`,
 SHA-256 of ``model.zip``), because they do not store the velocity scale they were
-trained and run with (V3: 30 rad/s, the older IROS 2024 ``AR_EAPO``: 20 rad/s).
+trained and run with (V3: 30 rad/s, the older IROS 2024 ``AR_EAPO``: 20 rad/s, the
+ICRA 2025 hardware policies: 25 rad/s on the pendubot and 20 on the acrobot) nor
+the passive joint's limit of the hardware entry (0.5 N m).
 
 Importing this module loads neither torch nor stable-baselines3; the loading
 functions do.
@@ -69,6 +79,11 @@ VEC_NORMALIZE_FILE = "vec_normalize_env.pkl"
 OBS_DIM = 4
 #: Action size: one torque, for the actuated joint, in ``[-1, 1]``.
 ACTION_DIM = 1
+#: Action size of the official ICRA 2025 hardware policies: one torque per joint, in
+#: ``[-1, 1]``, action ``i`` driving joint ``i`` (the passive joint's within a small limit).
+HARDWARE_ACTION_DIM = 2
+#: Action sizes the loader accepts: any file 1; a file of the official format also 2.
+ACTION_DIMS: tuple[int, ...] = (ACTION_DIM, HARDWARE_ACTION_DIM)
 
 #: Hidden activations the actor supports (torch class name -> our name).
 ACTIVATIONS: dict[str, str] = {"ReLU": "relu", "Tanh": "tanh", "ELU": "elu"}
@@ -104,7 +119,11 @@ class KnownPolicy:
     ``vmax``: the velocity scale [rad/s] upstream runs it with (not stored in the
     file); ``upstream_path``: the folder in the RealAIGym repository; ``how``:
     ``"sha256"`` (byte-identical) or ``"folder name"`` (an unrecognised official file
-    in a folder named like the older release).
+    in a folder named like the older release); ``entry``: the upstream entry that
+    runs it when that is not the simulation stage (``"ICRA 2025 hardware"``);
+    ``action_dim``: its action size (:data:`ACTION_DIMS`); ``passive_torque_limit``:
+    the limit [N m] of its action on the passive joint as that entry runs it
+    (upstream's ``torque_compensation``; 0 for a 1-D action).
     """
 
     robot: str
@@ -112,20 +131,64 @@ class KnownPolicy:
     vmax: float
     upstream_path: str
     how: str = "sha256"
+    entry: str = ""
+    action_dim: int = ACTION_DIM
+    passive_torque_limit: float = 0.0
+
+    @property
+    def label(self) -> str:
+        """Short name: ``"V3_AR_EAPO (pendubot)"``, ``"V3_AR_EAPO ICRA 2025 hardware (acrobot)"``.
+
+        (The ``known_policy`` setting of a controller.)
+        """
+        entry = f" {self.entry}" if self.entry else ""
+        return f"{self.release}{entry} ({self.robot})"
 
     def describe(self) -> str:
-        """One line: which file this is and the velocity scale upstream uses."""
+        """One line: which file this is and how upstream runs it (vmax, passive limit)."""
         how = "" if self.how == "sha256" else f", recognised by its {self.how}"
+        if not self.entry:
+            return (
+                f"the official {self.release} policy for the {self.robot} ({self.upstream_path}"
+                f"{how}), which upstream runs at vmax {self.vmax:g} rad/s"
+            )
         return (
-            f"the official {self.release} policy for the {self.robot} ({self.upstream_path}"
-            f"{how}), which upstream runs at vmax {self.vmax:g} rad/s"
+            f"the official {self.entry} {self.release} policy for the {self.robot} "
+            f"({self.upstream_path}{how}; a {self.action_dim}-D action, one torque per "
+            f"joint), which the {self.entry} entry runs at vmax {self.vmax:g} rad/s with "
+            f"{self.passive_torque_limit:g} N m on the passive joint"
         )
 
 
 _UPSTREAM = "data/policies/design_C.1/model_1.1"
+_UPSTREAM_HARDWARE = "data/policies/design_C.1/model_1.0"
+#: Upstream entry of the hardware policies (``KnownPolicy.entry``).
+HARDWARE_ENTRY = "ICRA 2025 hardware"
+#: Velocity scale [rad/s] of the ICRA 2025 hardware entry per robot (its
+#: ``experiments/icra_2025/con_ar_eapo_<robot>.py``; not stored in the files).
+HARDWARE_VMAX: dict[str, float] = {"pendubot": 25.0, "acrobot": 20.0}
+#: Limit [N m] of the hardware policies' action on the passive joint as deployed
+#: (upstream's ``torque_compensation``, ``t_limit_value`` of the entry).
+HARDWARE_PASSIVE_TORQUE_LIMIT = 0.5
+
+
+def _hardware(robot: str) -> KnownPolicy:
+    return KnownPolicy(
+        robot,
+        "V3_AR_EAPO",
+        HARDWARE_VMAX[robot],
+        f"{_UPSTREAM_HARDWARE}/{robot}/V3_AR_EAPO",
+        entry=HARDWARE_ENTRY,
+        action_dim=HARDWARE_ACTION_DIM,
+        passive_torque_limit=HARDWARE_PASSIVE_TORQUE_LIMIT,
+    )
+
+
 #: The official policy files, by SHA-256 of ``model.zip``: the V3 policies of the
-#: simulation stage (run at 30 rad/s) and the older IROS 2024 ones (trained and run
-#: at 20 rad/s by the official ``con_ar_eapo.py`` entries).
+#: simulation stage (run at 30 rad/s), the older IROS 2024 ones (trained and run at
+#: 20 rad/s by the official ``con_ar_eapo.py`` entries) and the ICRA 2025 hardware
+#: ones (``model_1.0``, 2-D action; run at 25 / 20 rad/s with 0.5 N m on the passive
+#: joint by ``experiments/icra_2025/con_ar_eapo_<robot>.py``).
 KNOWN_POLICY_FILES: dict[str, KnownPolicy] = {
     "acc6e478467cbf3be475e30365f20b3119dd6f2614ad27de413ce97518044b8b": KnownPolicy(
         "pendubot", "V3_AR_EAPO", 30.0, f"{_UPSTREAM}/pendubot/V3_AR_EAPO"
@@ -139,6 +202,8 @@ KNOWN_POLICY_FILES: dict[str, KnownPolicy] = {
     "8f29ba85a06a81f0d8147c39db675a477be9013afb2ae31437f343fd9c5f88f4": KnownPolicy(
         "acrobot", "AR_EAPO", 20.0, f"{_UPSTREAM}/acrobot/AR_EAPO"
     ),
+    "cf1548a21055ea71414b56b54c36925cf86a21e9062a297de0f7f763eafe213b": _hardware("pendubot"),
+    "fb0d2ada20a0b78c077137f78ac4f8f40f19ff4bc2cfa91b87b3ce7148b69a68": _hardware("acrobot"),
 }
 #: Upstream folder names of the older (IROS 2024) policies, trained at 20 rad/s.
 OLDER_RELEASE_FOLDERS: tuple[str, ...] = ("AR_EAPO", "AR-EAPO")
@@ -151,9 +216,10 @@ class ActorNetwork:
     ``weights[i]`` has shape ``(n_in, n_out)`` (transposed from torch), so a layer
     is ``h @ weights[i] + biases[i]``. All layers but the last are followed by
     ``hidden_activation``; the last one (``action_net``) gives the mean action of
-    shape ``(..., 1)``, which is squashed by ``tanh`` when ``squash_output`` (the
-    official squashed-Gaussian policies) or else clipped to ``[-1, 1]`` (what SB3
-    ``predict`` does for a plain Gaussian policy).
+    shape ``(..., action_dim)`` (1, or 2 for the official hardware policies), which
+    is squashed by ``tanh`` when ``squash_output`` (the official squashed-Gaussian
+    policies) or else clipped to ``[-1, 1]`` (what SB3 ``predict`` does for a plain
+    Gaussian policy).
     """
 
     weights: tuple[np.ndarray, ...]
@@ -165,6 +231,11 @@ class ActorNetwork:
     def hidden_sizes(self) -> tuple[int, ...]:
         """Widths of the hidden layers, e.g. ``(256, 256)``."""
         return tuple(int(w.shape[1]) for w in self.weights[:-1])
+
+    @property
+    def action_dim(self) -> int:
+        """Size of the action: 1 (actuated joint only) or 2 (one value per joint)."""
+        return int(self.weights[-1].shape[1])
 
 
 @dataclass(frozen=True)
@@ -354,20 +425,23 @@ def _file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def identify_policy_file(model_path: str | Path, file_format: str = "") -> KnownPolicy | None:
+def identify_policy_file(
+    model_path: str | Path, file_format: str = "", action_dim: int = ACTION_DIM
+) -> KnownPolicy | None:
     """The official policy ``model_path`` is, or ``None``.
 
     Recognised by the SHA-256 of the zip (:data:`KNOWN_POLICY_FILES`, wherever the
     file lies); an unrecognised file of the official format (``file_format ==
-    "official"``) in a folder named like the older release (:data:`OLDER_RELEASE_FOLDERS`)
-    is taken for that release (``how="folder name"``).
+    "official"``) with a 1-D action (``action_dim``) in a folder named like the older
+    release (:data:`OLDER_RELEASE_FOLDERS`) is taken for that release (``how="folder
+    name"``).
     """
     model_path = Path(model_path)
     known = KNOWN_POLICY_FILES.get(_file_sha256(model_path))
     if known is not None:
         return known
     folder = model_path.parent.name
-    if file_format == "official" and folder in OLDER_RELEASE_FOLDERS:
+    if file_format == "official" and action_dim == ACTION_DIM and folder in OLDER_RELEASE_FOLDERS:
         robot = model_path.parent.parent.name
         return KnownPolicy(robot, "AR_EAPO", 20.0, f"{_UPSTREAM}/{robot}/AR_EAPO", "folder name")
     return None
@@ -613,9 +687,19 @@ def _tensor(state: dict[str, Any], key: str) -> np.ndarray:
 
 
 def _actor_from_state_dict(
-    state: dict[str, Any], model_path: Path, hidden_activation: str, squash_output: bool
+    state: dict[str, Any],
+    model_path: Path,
+    hidden_activation: str,
+    squash_output: bool,
+    action_dim: int | None = None,
+    official: bool = False,
 ) -> ActorNetwork:
-    """Rebuild the actor layers from a ``policy.pth`` state dict, with shape checks."""
+    """Rebuild the actor layers from a ``policy.pth`` state dict, with shape checks.
+
+    ``action_dim``: the action size the zip's action space declares; ``None`` (no
+    space stored) takes the ``action_net`` output size when it is one the file's
+    format supports (:data:`ACTION_DIMS`; 2 for the official format only), else 1.
+    """
     unsupported = [
         k
         for k in state
@@ -649,6 +733,10 @@ def _actor_from_state_dict(
             f"layers at indices {layer_ids}"
         )
     keys = [f"{_POLICY_NET}.{i}" for i in layer_ids] + [_ACTION_NET]
+    if action_dim is None:
+        out_dim = int(state[f"{_ACTION_NET}.weight"].shape[0])
+        supported = ACTION_DIMS if official else (ACTION_DIM,)
+        action_dim = out_dim if out_dim in supported else ACTION_DIM
     weights: list[np.ndarray] = []
     biases: list[np.ndarray] = []
     n_in = OBS_DIM
@@ -656,18 +744,19 @@ def _actor_from_state_dict(
         if f"{k}.bias" not in state:
             raise PolicyFileError(f"incompatible network in {model_path}: {k} has no bias")
         w, b = _tensor(state, f"{k}.weight"), _tensor(state, f"{k}.bias")
-        expected_out = ACTION_DIM if k == _ACTION_NET else (w.shape[0] if w.ndim == 2 else -1)
+        expected_out = action_dim if k == _ACTION_NET else (w.shape[0] if w.ndim == 2 else -1)
         if w.ndim != 2 or w.shape[1] != n_in or w.shape[0] != expected_out:
             what = (
                 "wrong observation size"
                 if k == keys[0] and w.ndim == 2 and w.shape[1] != n_in
                 else "incompatible network"
             )
-            shown = f"(?, {n_in})" if k != _ACTION_NET else f"({ACTION_DIM}, {n_in})"
+            shown = f"(?, {n_in})" if k != _ACTION_NET else f"({action_dim}, {n_in})"
             raise PolicyFileError(
                 f"{what} in {model_path}: {k}.weight has shape {tuple(w.shape)}, expected "
                 f"{shown} (torch layout: out x in; the AR-EAPO actor maps a {OBS_DIM}-value "
-                f"observation through {_POLICY_NET} to {ACTION_DIM} action)"
+                f"observation through {_POLICY_NET} to an action of {action_dim} "
+                f"value{'s' if action_dim > 1 else ''}, as the action space says)"
             )
         if b.shape != (w.shape[0],):
             raise PolicyFileError(
@@ -768,11 +857,9 @@ def load_actor_network(
             f"an AR-EAPO policy observes ({OBS_DIM},) (scaled q1, q2, dq1, dq2)"
         )
     act_shape, low, high = _space_shape_and_bounds(data.get("action_space"))
-    if act_shape is not None and act_shape != (ACTION_DIM,):
-        raise PolicyFileError(
-            f"incompatible network in {model_path}: action space of shape {act_shape}, "
-            f"expected ({ACTION_DIM},) (one torque for the actuated joint)"
-        )
+    official = info["file_format"] == "official"
+    if act_shape is not None:
+        _check_action_shape(act_shape, official, model_path)
     if (
         low is not None
         and high is not None
@@ -782,8 +869,38 @@ def load_actor_network(
             f"incompatible action space in {model_path}: bounds [{low}, {high}], expected "
             "[-1, 1] (the action is multiplied by the torque limit)"
         )
-    actor = _actor_from_state_dict(state, model_path, ACTIVATIONS[act_name], squash_output)
+    action_dim = act_shape[0] if act_shape is not None else None
+    actor = _actor_from_state_dict(
+        state, model_path, ACTIVATIONS[act_name], squash_output, action_dim, official
+    )
     return actor, info
+
+
+_SUPPORTED_ACTIONS = (
+    f"({ACTION_DIM},) (one torque for the actuated joint: the official V3 and IROS 2024 "
+    f"policies, the project's own, plain SB3 saves) or, for the official RealAIGym format "
+    f"only, ({HARDWARE_ACTION_DIM},) (one torque per joint: the ICRA 2025 hardware "
+    f"policies)"
+)
+
+
+def _check_action_shape(shape: tuple[int, ...], official: bool, model_path: Path) -> None:
+    """Refuse an action space the actor cannot drive, saying what is supported."""
+    if shape == (ACTION_DIM,) or (official and shape == (HARDWARE_ACTION_DIM,)):
+        return
+    if shape == (HARDWARE_ACTION_DIM,):
+        raise PolicyFileError(
+            f"incompatible network in {model_path}: action space of shape {shape}, expected "
+            f"({ACTION_DIM},) (one torque for the actuated joint). A {HARDWARE_ACTION_DIM}-D "
+            "action (one torque per joint) is supported for the official RealAIGym format "
+            "only (the ICRA 2025 hardware policies, whose policy class is upstream's "
+            "double_pendulum AR-EAPO): a plain SB3 save does not say which joint each "
+            "value drives nor within which limit"
+        )
+    raise PolicyFileError(
+        f"incompatible network in {model_path}: action space of shape {shape}; an AR-EAPO "
+        f"policy has an action of shape {_SUPPORTED_ACTIONS}"
+    )
 
 
 # -- the VecNormalize pickle ------------------------------------------------------------
@@ -952,5 +1069,5 @@ def load_policy(
         file_format=info["file_format"],
         info=info,
         training=read_training_settings(model_path),
-        known=identify_policy_file(model_path, info["file_format"]),
+        known=identify_policy_file(model_path, info["file_format"], actor.action_dim),
     )

@@ -10,12 +10,23 @@ the torques ``u = [tau1, tau2]`` [Nm], as the official AR-EAPO controller does:
 3. actor: the hidden layers, then ``action_net``; the deterministic action is
    ``tanh`` of its output (squashed-Gaussian policies, the official ones) or the
    output clipped to ``[-1, 1]`` (plain Gaussian SB3 policies);
-4. torque: ``torque_limit * action`` on the actuated joint (pendubot: joint 1,
-   acrobot: joint 2), exactly 0 on the passive joint.
+4. torque, by the action's size:
+
+   * 1-D (the V3 and IROS 2024 policies, the project's own): ``torque_limit *
+     action`` on the actuated joint (pendubot: joint 1, acrobot: joint 2), exactly 0
+     on the passive joint;
+   * 2-D (the official ICRA 2025 hardware policies): ``torque_limits * action``,
+     action ``i`` driving joint ``i`` with the per-joint limits ``[torque_limit,
+     passive_torque_limit]`` (pendubot) or ``[passive_torque_limit, torque_limit]``
+     (acrobot), as upstream's ``NumbaJITController`` runs them with ``max_torque``
+     and ``torque_compensation`` (deployed: 6 and 0.5 N m).
 
 ``vmax`` is not stored in the policy files: it is a setting, and the official
 simulation stage used :data:`V3_SIMULATION_VMAX` (30 rad/s) for the V3 policies
-(the older IROS 2024 ones were trained and run at 20 rad/s).
+(the older IROS 2024 ones were trained and run at 20 rad/s, the ICRA 2025 hardware
+entry ran its policies at 25 rad/s on the pendubot and 20 on the acrobot). The
+velocity clip of step 1 is what the hardware entry runs too: its
+``clip_velocity=False`` selects the branch of upstream's code that clips.
 
 :class:`ArEapoPolicy` is the NumPy face. Its arithmetic is a setting, ``dtype``:
 
@@ -27,7 +38,18 @@ simulation stage used :data:`V3_SIMULATION_VMAX` (30 rad/s) for the V3 policies
   ``tanh``, then SB3's ``unscale_action`` (``fl32(a + 1) - 1``) and the torque in
   float64. It reproduces the upstream controller's torques bit for bit when torch
   runs the same kernels (tested with MKL's SSE4.2 code path forced), and to
-  float32 rounding (< 1e-4 Nm) with any other kernel.
+  float32 rounding (< 1e-4 Nm) with any other kernel. That is the 1-D policies'
+  float32. For a 2-D (hardware) policy ``"float32"`` is the arithmetic of
+  upstream's ``NumbaJITController`` instead, the controller that runs those files:
+  the observation scaled and normalised in float64, rounded to float32, the layers
+  as float32 BLAS vector-matrix products (``np.dot`` of a ``(4,)`` sample, the
+  routine Numba's ``np.dot`` calls too) with float32 ReLU, ``tanh`` in float32, then
+  the float64 product with the per-joint limits (no SB3 ``unscale_action``); NumPy
+  only, no torch. On the project machine it gives a Numba compilation of the
+  deployed steps to 7e-7 Nm (the BLAS products are the same bits; NumPy's float32
+  ``tanh`` and libm's ``tanhf``, which Numba calls, differ by one float32 ulp).
+  Float32 kernels differ between CPUs and BLAS builds, so the tests bound it by
+  measurement (``tests/test_ar_eapo_hardware_policy.py``).
 
 :func:`jax_actor_action` with :class:`JaxActorParams` is the float64 function in
 JAX (in the params' dtype), for states of shape ``(4,)`` or ``(..., 4)``, under
@@ -44,7 +66,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ar_eapo_policy.loader import LoadedPolicy, load_policy
+from ar_eapo_policy.loader import (
+    HARDWARE_PASSIVE_TORQUE_LIMIT,
+    LoadedPolicy,
+    load_policy,
+)
 
 #: Actuated joint of each robot an AR-EAPO policy can drive.
 ACTUATED_JOINT: dict[str, int] = {"pendubot": 0, "acrobot": 1}
@@ -52,6 +78,9 @@ ACTUATED_JOINT: dict[str, int] = {"pendubot": 0, "acrobot": 1}
 V3_SIMULATION_VMAX = 30.0
 #: Torque limit of the actuated joint in the simulation stage [Nm].
 DEFAULT_TORQUE_LIMIT = 6.0
+#: Limit of a 2-D policy's action on the passive joint unless set [Nm]: the ICRA 2025
+#: hardware entry's ``torque_compensation``.
+DEFAULT_PASSIVE_TORQUE_LIMIT = HARDWARE_PASSIVE_TORQUE_LIMIT
 #: Arithmetic of :class:`ArEapoPolicy` (see the module docstring).
 DTYPES: tuple[str, ...] = ("float32", "float64")
 
@@ -94,15 +123,31 @@ def check_vmax(vmax: Any) -> float:
     return value
 
 
-def check_torque_limit(torque_limit: Any) -> float:
-    """``torque_limit`` [Nm] as a float if finite and >= 0, else a helpful error."""
+def check_torque_limit(torque_limit: Any, name: str = "torque_limit") -> float:
+    """``torque_limit`` [Nm] as a float if finite and >= 0, else a helpful error naming ``name``."""
     try:
         value = float(torque_limit)
     except (TypeError, ValueError):
-        raise ValueError(f"torque_limit must be a number of Nm, got {torque_limit!r}") from None
+        raise ValueError(f"{name} must be a number of Nm, got {torque_limit!r}") from None
     if not (math.isfinite(value) and value >= 0.0):
-        raise ValueError(f"torque_limit must be finite and >= 0 Nm, got {torque_limit!r}")
+        raise ValueError(f"{name} must be finite and >= 0 Nm, got {torque_limit!r}")
     return value
+
+
+def joint_torque_limits(
+    robot: str, action_dim: int, torque_limit: float, passive_torque_limit: float
+) -> np.ndarray:
+    """Per-joint limits ``(2,)`` [Nm] of a policy's action: the torque at action 1.
+
+    1-D: ``torque_limit`` on the actuated joint, 0 on the passive one. 2-D: action
+    ``i`` drives joint ``i``, ``torque_limit`` on the actuated joint and
+    ``passive_torque_limit`` on the passive one (upstream's ``[max_torque,
+    torque_compensation]`` for the pendubot, ``[torque_compensation, max_torque]``
+    for the acrobot).
+    """
+    limits = np.full(2, float(passive_torque_limit) if action_dim == 2 else 0.0)
+    limits[ACTUATED_JOINT[check_robot(robot)]] = float(torque_limit)
+    return limits
 
 
 def check_dtype(dtype: Any) -> str:
@@ -144,15 +189,17 @@ def scale_observation(x: Any, vmax: float) -> np.ndarray:
 class JaxActorParams(NamedTuple):
     """The actor as a JAX pytree; every field is an array (passing new values recompiles nothing).
 
-    Fields (``L`` layers, ``n_0 = 4`` and ``n_L = 1``):
+    Fields (``L`` layers, ``n_0 = 4`` and ``n_L`` the action size, 1 or 2):
 
     - ``weights``: tuple of ``L`` arrays ``(n_{i-1}, n_i)``; a layer is ``h @ w + b``;
     - ``biases``: tuple of ``L`` arrays ``(n_i,)``;
     - ``obs_mean``, ``obs_var``: ``(4,)`` VecNormalize statistics;
     - ``obs_eps``, ``clip_obs``: ``()``;
     - ``vmax``: ``()`` velocity scale [rad/s];
-    - ``torque_limit``: ``()`` [Nm];
-    - ``actuation``: ``(2,)``, 1 on the actuated joint, 0 on the passive one;
+    - ``torque_limit``: ``()`` [Nm] for a 1-D action; ``(2,)`` per-joint limits
+      for a 2-D action (:func:`joint_torque_limits`);
+    - ``actuation``: ``(2,)``, 1 on the joints the action drives (1-D: the actuated
+      joint only; 2-D: both), 0 elsewhere;
     - ``activation``: ``()`` int32, hidden activation, an index into
       :data:`HIDDEN_ACTIVATIONS` (0 ReLU, 1 tanh, 2 ELU); applied with
       ``lax.switch``, so only the chosen one runs (when ``params`` is not itself
@@ -195,7 +242,8 @@ def jax_actor_action(params: JaxActorParams, x: Any) -> Any:
 
     A pure function of arrays: works on one state ``(4,)`` -> ``(2,)``, on batches
     ``(..., 4)`` -> ``(..., 2)``, under ``jit``/``vmap`` and inside ``lax.scan``.
-    The passive joint's torque is exactly 0. Computed in the dtype of ``params``
+    The passive joint's torque is exactly 0 for a 1-D action; a 2-D action gives
+    ``torque_limit * tanh(out)`` per joint. Computed in the dtype of ``params``
     (see :meth:`ArEapoPolicy.jax_params`).
     """
     x = jnp.asarray(x)
@@ -207,7 +255,7 @@ def jax_actor_action(params: JaxActorParams, x: Any) -> Any:
     )
     for w, b in zip(params.weights[:-1], params.biases[:-1], strict=True):
         h = jax.lax.switch(params.activation, branches, h @ w + b)
-    out = h @ params.weights[-1] + params.biases[-1]  # (..., 1)
+    out = h @ params.weights[-1] + params.biases[-1]  # (..., 1) or (..., 2)
     a = jnp.where(params.squash_output, jnp.tanh(out), jnp.clip(out, -1.0, 1.0))
     return jnp.where(params.actuation > 0.0, params.torque_limit * a, 0.0)
 
@@ -225,12 +273,18 @@ class ArEapoPolicy:
         robot: ``"pendubot"`` (joint 1 actuated) or ``"acrobot"`` (joint 2).
         vmax: velocity scale of the observation [rad/s], explicit because the
             files do not store it (:data:`V3_SIMULATION_VMAX` for the official V3
-            policies in the simulation stage).
+            policies in the simulation stage; 25 / 20 for the ICRA 2025 hardware
+            policies of the pendubot / acrobot).
         torque_limit: torque of the actuated joint at action 1 [Nm].
-        dtype: ``"float64"`` (exact NumPy actor) or ``"float32"`` (upstream's torch
-            float32 arithmetic, one state at a time; needs torch). A batch
-            ``(..., 4)`` in float32 is evaluated state by state, so it equals the
-            single-state calls.
+        passive_torque_limit: torque of the passive joint at action 1 [Nm], for a
+            2-D (hardware) policy only; ``None``: :data:`DEFAULT_PASSIVE_TORQUE_LIMIT`
+            (0.5, as deployed) for a 2-D policy, 0 for a 1-D one, which has no
+            output for the passive joint (a positive value is an error there).
+        dtype: ``"float64"`` (exact NumPy actor) or ``"float32"`` (the arithmetic of
+            the upstream controller that runs the file: SB3's torch float32 for a
+            1-D policy, needs torch; the ``NumbaJITController``'s float32 BLAS for a
+            2-D one; see the module docstring). A batch ``(..., 4)`` in float32 is
+            evaluated state by state, so it equals the single-state calls.
     """
 
     def __init__(
@@ -240,6 +294,7 @@ class ArEapoPolicy:
         *,
         vmax: float,
         torque_limit: float = DEFAULT_TORQUE_LIMIT,
+        passive_torque_limit: float | None = None,
         dtype: str = "float64",
     ) -> None:
         self.loaded = loaded
@@ -249,6 +304,15 @@ class ArEapoPolicy:
         self.dtype = check_dtype(dtype)
         self.actuated_joint = ACTUATED_JOINT[self.robot]
         actor = loaded.actor
+        #: Size of the action: 1 (actuated joint only) or 2 (one torque per joint).
+        self.action_dim = actor.action_dim
+        self.passive_torque_limit = _resolve_passive_limit(
+            passive_torque_limit, self.action_dim, loaded
+        )
+        #: Torque per joint at action 1 [Nm], shape ``(2,)`` (:func:`joint_torque_limits`).
+        self.torque_limits = joint_torque_limits(
+            self.robot, self.action_dim, self.torque_limit, self.passive_torque_limit
+        )
         norm = loaded.obs_norm
         self._weights = tuple(np.asarray(w, dtype=np.float64) for w in actor.weights)
         self._biases = tuple(np.asarray(b, dtype=np.float64) for b in actor.biases)
@@ -271,7 +335,13 @@ class ArEapoPolicy:
         self._mean_f = tuple(float(v) for v in self._mean)
         self._std_f = tuple(float(v) for v in self._std)
         self._torch: Any = None
-        if self.dtype == "float32":
+        self._blas32: Any = None
+        if self.action_dim != 1:  # the 2-D fast path: the whole last layer
+            self._last_rows = np.ascontiguousarray(self._weights[-1].T)
+            self._last_biases = np.asarray(self._biases[-1])
+            if self.dtype == "float32":
+                self._blas32 = _BlasFloat32Actor(self._weights, self._biases, self._activation)
+        elif self.dtype == "float32":
             self._torch = _TorchFloat32Actor(self._weights, self._biases, self._activation)
 
     @classmethod
@@ -282,6 +352,7 @@ class ArEapoPolicy:
         *,
         vmax: float,
         torque_limit: float = DEFAULT_TORQUE_LIMIT,
+        passive_torque_limit: float | None = None,
         vec_normalize: str | Path | None = None,
         dtype: str = "float64",
         trust_pickles: bool = False,
@@ -294,9 +365,18 @@ class ArEapoPolicy:
         check_robot(robot)
         check_vmax(vmax)
         check_torque_limit(torque_limit)
+        if passive_torque_limit is not None:
+            check_torque_limit(passive_torque_limit, "passive_torque_limit")
         check_dtype(dtype)
         loaded = load_policy(path, vec_normalize=vec_normalize, trust_pickles=trust_pickles)
-        return cls(loaded, robot, vmax=vmax, torque_limit=torque_limit, dtype=dtype)
+        return cls(
+            loaded,
+            robot,
+            vmax=vmax,
+            torque_limit=torque_limit,
+            passive_torque_limit=passive_torque_limit,
+            dtype=dtype,
+        )
 
     @property
     def path(self) -> Path:
@@ -309,12 +389,17 @@ class ArEapoPolicy:
         return np.clip((obs - self._mean) / self._std, -self._clip, self._clip)
 
     def action(self, x: Any) -> np.ndarray:
-        """Deterministic action in ``[-1, 1]``, shape ``(..., 1)``, of states ``(..., 4)``."""
+        """Deterministic action in ``[-1, 1]``, ``(..., action_dim)``, of states ``(..., 4)``."""
         if self._torch is not None:
             x = _check_state(x)
             flat = x.reshape(-1, 4)
             a = np.array([self._single_action(xi) for xi in flat], dtype=np.float64)
             return a.reshape(*x.shape[:-1], 1)
+        if self._blas32 is not None:
+            x = _check_state(x)
+            flat = x.reshape(-1, 4)
+            a = np.array([self._single_action_vector(xi) for xi in flat], dtype=np.float64)
+            return a.reshape(*x.shape[:-1], self.action_dim)
         h = self.observation(x)
         for w, b in zip(self._weights[:-1], self._biases[:-1], strict=True):
             h = _np_activation(self._activation, h @ w + b)
@@ -325,6 +410,10 @@ class ArEapoPolicy:
         """Torques ``(2,)`` [Nm] of a state ``(4,)`` (or ``(..., 2)`` of ``(..., 4)``)."""
         x = np.asarray(x, dtype=np.float64)
         u: np.ndarray
+        if self.action_dim != 1:  # action i drives joint i
+            if x.shape == (4,):
+                return self.torque_limits * self._single_action_vector(x)
+            return self.torque_limits * self.action(x)
         if x.shape == (4,):
             u = np.zeros(2)
             u[self.actuated_joint] = self.torque_limit * self._single_action(x)
@@ -338,18 +427,7 @@ class ArEapoPolicy:
         """Action in ``[-1, 1]`` of one state ``(4,)``: the same arithmetic as
         :meth:`action`, with the 4-value scaling in Python floats (faster than
         NumPy calls on tiny arrays) and gemv into preallocated buffers."""
-        q1, q2, dq1, dq2 = x.tolist()
-        v, c = self.vmax, self._clip
-        raw = (
-            (q1 % _TWO_PI - math.pi) / math.pi,
-            (q2 % _TWO_PI - math.pi) / math.pi,
-            min(max(dq1, -v), v) / v,
-            min(max(dq2, -v), v) / v,
-        )
-        obs = [
-            min(max((o - m) / s, -c), c)
-            for o, m, s in zip(raw, self._mean_f, self._std_f, strict=True)
-        ]
+        obs = self._single_observation(x)
         if self._torch is not None:
             return self._torch.action(obs, self._squash)
         h = np.array(obs)
@@ -361,6 +439,36 @@ class ArEapoPolicy:
         if math.isnan(out):
             return out
         return math.tanh(out) if self._squash else min(max(out, -1.0), 1.0)
+
+    def _single_observation(self, x: np.ndarray) -> list[float]:
+        """Scaled and normalised observation of one state ``(4,)``, as 4 Python floats
+        (the arithmetic of :meth:`observation`, in float64)."""
+        q1, q2, dq1, dq2 = x.tolist()
+        v, c = self.vmax, self._clip
+        raw = (
+            (q1 % _TWO_PI - math.pi) / math.pi,
+            (q2 % _TWO_PI - math.pi) / math.pi,
+            min(max(dq1, -v), v) / v,
+            min(max(dq2, -v), v) / v,
+        )
+        return [
+            min(max((o - m) / s, -c), c)
+            for o, m, s in zip(raw, self._mean_f, self._std_f, strict=True)
+        ]
+
+    def _single_action_vector(self, x: np.ndarray) -> np.ndarray:
+        """Action ``(action_dim,)`` in ``[-1, 1]`` of one state ``(4,)``, for a 2-D policy:
+        the arithmetic of :meth:`action` (float64), or the deployed float32 one."""
+        obs = self._single_observation(x)
+        if self._blas32 is not None:
+            return self._blas32.action(obs, self._squash)
+        h = np.array(obs)
+        for w, b, buf in zip(self._rows, self._biases, self._buffers, strict=False):
+            np.dot(w, h, out=buf)
+            buf += b
+            h = _np_activation(self._activation, buf)
+        out = self._last_rows @ h + self._last_biases
+        return np.tanh(out) if self._squash else np.clip(out, -1.0, 1.0)
 
     def jax_params(self, dtype: Any = None) -> JaxActorParams:
         """This policy as :class:`JaxActorParams`.
@@ -376,6 +484,10 @@ class ArEapoPolicy:
 
         actuation = np.zeros(2)
         actuation[self.actuated_joint] = 1.0
+        torque_limit: Any = self.torque_limit
+        if self.action_dim != 1:  # per-joint limits, both joints driven
+            actuation[:] = 1.0
+            torque_limit = self.torque_limits
         norm = self.loaded.obs_norm
         return JaxActorParams(
             weights=tuple(arr(w) for w in self._weights),
@@ -385,7 +497,7 @@ class ArEapoPolicy:
             obs_eps=arr(norm.epsilon),
             clip_obs=arr(norm.clip_obs),
             vmax=arr(self.vmax),
-            torque_limit=arr(self.torque_limit),
+            torque_limit=arr(torque_limit),
             actuation=arr(actuation),
             activation=jnp.asarray(HIDDEN_ACTIVATIONS.index(self._activation), dtype=jnp.int32),
             squash_output=jnp.asarray(self._squash),
@@ -393,27 +505,99 @@ class ArEapoPolicy:
 
     def settings(self) -> dict[str, Any]:
         """Plain settings (for YAML): policy files, robot, vmax, torque limit, dtype,
-        whether the zip's pickles were trusted, and which official file it is (or ``None``)."""
+        whether the zip's pickles were trusted, and which official file it is (or ``None``).
+
+        A 2-D policy adds ``passive_torque_limit`` after ``torque_limit``; a 1-D
+        policy's settings are those of earlier versions (so are its runs' fingerprints).
+        """
         known = self.loaded.known
-        return {
+        out: dict[str, Any] = {
             "policy": str(self.loaded.model_path),
             "vec_normalize": str(self.loaded.vec_normalize_path),
             "robot": self.robot,
             "vmax": self.vmax,
             "torque_limit": self.torque_limit,
-            "dtype": self.dtype,
-            "trust_pickles": bool(self.loaded.info.get("trust_pickles", False)),
-            "known_policy": None if known is None else f"{known.release} ({known.robot})",
         }
+        if self.action_dim != 1:
+            out["passive_torque_limit"] = self.passive_torque_limit
+        out.update(
+            {
+                "dtype": self.dtype,
+                "trust_pickles": bool(self.loaded.info.get("trust_pickles", False)),
+                "known_policy": None if known is None else known.label,
+            }
+        )
+        return out
 
     def __repr__(self) -> str:
         sizes = "x".join(str(s) for s in self.loaded.actor.hidden_sizes)
+        passive = (
+            f", passive_torque_limit={self.passive_torque_limit}" if self.action_dim != 1 else ""
+        )
         return (
             f"ArEapoPolicy({self.robot}, {self.loaded.file_format} {sizes} "
-            f"{self.loaded.actor.hidden_activation}, vmax={self.vmax}, "
-            f"torque_limit={self.torque_limit}, dtype={self.dtype}, "
-            f"path={self.loaded.model_path})"
+            f"{self.loaded.actor.hidden_activation}, {self.action_dim}-D action, "
+            f"vmax={self.vmax}, torque_limit={self.torque_limit}{passive}, "
+            f"dtype={self.dtype}, path={self.loaded.model_path})"
         )
+
+
+def _resolve_passive_limit(value: Any, action_dim: int, loaded: LoadedPolicy) -> float:
+    """The passive joint's limit [Nm] of a policy: checked, defaulted, refused for 1-D."""
+    if action_dim == 1:
+        if value is not None and check_torque_limit(value, "passive_torque_limit") > 0.0:
+            raise ValueError(
+                f"passive_torque_limit {value!r} Nm for {loaded.model_path}: this policy has "
+                "a 1-D action, the actuated joint's torque only, so it cannot drive the "
+                "passive joint (only the 2-D ICRA 2025 hardware policies do); drop the "
+                "setting or set it to 0"
+            )
+        return 0.0
+    if value is None:
+        known = loaded.known
+        if known is not None and known.action_dim == action_dim:
+            return known.passive_torque_limit
+        return DEFAULT_PASSIVE_TORQUE_LIMIT
+    return check_torque_limit(value, "passive_torque_limit")
+
+
+class _BlasFloat32Actor:
+    """The actor layers in float32 as upstream's ``NumbaJITController`` evaluates them.
+
+    Weights in the ``(in, out)`` layout that controller copies them to
+    (``weight.T``, contiguous), biases float32. One call: the float64 observation
+    rounded to float32, then per layer ``np.dot(h, w) + b`` in float32 (a BLAS
+    ``sgemv`` on a ``(4,)`` sample, the routine Numba's ``np.dot`` calls as well)
+    with the hidden activation in float32 (ReLU in the hardware files, the only one
+    that controller knows), ``tanh`` in float32, returned as float64 for the
+    float64 product with the per-joint limits.
+    """
+
+    def __init__(
+        self, weights: tuple[np.ndarray, ...], biases: tuple[np.ndarray, ...], activation: str
+    ) -> None:
+        self._layers = tuple(
+            (np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32))
+            for w, b in zip(weights, biases, strict=True)
+        )
+        self._activation = activation
+        self._zero = np.float32(0.0)
+
+    def action(self, obs: list[float], squash: bool) -> np.ndarray:
+        """Action ``(n_out,)`` (float64 values of float32 numbers) of one observation."""
+        h = np.asarray(obs, dtype=np.float64).astype(np.float32)
+        last = len(self._layers) - 1
+        for i, (w, b) in enumerate(self._layers):
+            h = np.dot(h, w) + b
+            if i < last:
+                if self._activation == "relu":
+                    h = np.maximum(h, self._zero)
+                elif self._activation == "tanh":
+                    h = np.tanh(h)
+                else:
+                    h = np.where(h > self._zero, h, np.expm1(np.minimum(h, self._zero)))
+        a = np.tanh(h) if squash else np.clip(h, np.float32(-1.0), np.float32(1.0))
+        return a.astype(np.float64)
 
 
 class _TorchFloat32Actor:

@@ -510,6 +510,17 @@ def test_incompatible_network_shows_found_and_expected_shapes(tmp_path: Path) ->
         load_policy(tmp_path / "gone")
 
 
+def test_two_dimensional_action_is_for_the_official_format_only(tmp_path: Path) -> None:
+    """A plain SB3 save with a 2-D action is refused, saying why and what loads; a
+    3-D one lists the supported action shapes."""
+    save_sb3_policy(tmp_path / "act2", act_dim=2)
+    with pytest.raises(PolicyFileError, match=r"official RealAIGym format only.*hardware"):
+        load_policy(tmp_path / "act2")
+    save_sb3_policy(tmp_path / "act3", act_dim=3)
+    with pytest.raises(PolicyFileError, match=r"shape \(3,\).*\(1,\).*or.*\(2,\)"):
+        load_policy(tmp_path / "act3")
+
+
 def _rewrite_policy_pth(src: Path, dst: Path, state: dict) -> None:
     """Copy an SB3 zip, replacing its ``policy.pth`` by ``state``."""
     import io
