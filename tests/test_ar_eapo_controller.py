@@ -116,6 +116,40 @@ def test_unrecognised_official_file_warns_about_vmax(tmp_path: Path) -> None:
     assert controller.settings()["known_policy"] is None
 
 
+#: The settings of a 1-D policy's controller, as before the hardware policies came.
+_ONE_D_SETTINGS = (
+    "controller", "policy", "vec_normalize", "robot", "vmax", "torque_limit", "dtype",
+    "trust_pickles", "known_policy",
+)  # fmt: skip
+
+
+def test_one_dimensional_policies_keep_their_settings_and_take_a_filter() -> None:
+    """A 1-D policy's settings have the keys they had (so its runs' fingerprints stay),
+    with passive_torque_limit 0 accepted; the lowpass filter is off unless set, and
+    set it filters in get_control_output only."""
+    folder = official_dir("pendubot")
+    plain = make_ar_eapo_controller("pendubot", policy=folder)
+    assert tuple(plain.settings()) == _ONE_D_SETTINGS
+    assert plain.lowpass is None and plain.controller_dt is None
+    zero = make_ar_eapo_controller("pendubot", policy=folder, overrides=["passive_torque_limit=0"])
+    assert zero.settings() == plain.settings()
+    filtered = make_ar_eapo_controller(
+        "pendubot", policy=folder, overrides=["filter=lowpass", "controller_dt=0.005"]
+    )
+    s = filtered.settings()
+    assert s["filter"] == "lowpass" and s["filter_alpha"] == [1.0, 1.0, 0.2, 0.2]
+    assert s["controller_dt"] == 0.005 and filtered.controller_dt == 0.005
+    x = fixture("pendubot")["x"][:10]
+    filtered.init()
+    plain.init()
+    u = np.array([filtered.get_control_output(xi, 0.0) for xi in x])
+    np.testing.assert_array_equal([filtered.get_control_output_(xi) for xi in x], [
+        plain.get_control_output(xi, 0.0) for xi in x
+    ])  # fmt: skip
+    assert np.abs(u - [plain.get_control_output_(xi) for xi in x]).max() > 0.0
+    assert np.all(u[:, 1] == 0.0)
+
+
 def test_dtype_and_trust_pickles_settings() -> None:
     folder = official_dir("pendubot")
     with pytest.warns(UserWarning, match="trust_pickles=True"):

@@ -29,6 +29,7 @@ CONTROLLERS: dict[str, str] = {
     "vimppi-robust": "vimppi_controller.controller:make_vimppi_robust",
     "vimppi-efficient": "vimppi_controller.controller:make_vimppi_efficient",
     "ar-eapo": "ar_eapo_policy.controller:make_ar_eapo_controller",
+    "ar-eapo-hardware": "ar_eapo_policy.controller:make_ar_eapo_hardware_controller",
 }
 
 
