@@ -278,6 +278,14 @@ class ArEapoController(AbstractController):  # type: ignore[misc, valid-type]
         )
         return cls(policy, vmax_source="given", lowpass=lowpass, controller_dt=controller_dt)
 
+    @property
+    def hardware_period(self) -> float:
+        """The period [s] this controller runs at on the robot: ``controller_dt`` when
+        set, else :data:`HARDWARE_CONTROLLER_DT` (2 ms: the ICRA 2025 entry's ``dt``, and
+        the 2.00 ms median period of the IROS 2024 AR-EAPO logs). Read by the twin's
+        hardware loop; not a setting (``settings()`` holds ``controller_dt`` only)."""
+        return HARDWARE_CONTROLLER_DT if self.controller_dt is None else self.controller_dt
+
     def get_control_output(self, x: Any, t: float | None = None) -> np.ndarray:
         """The harness's call: the measurement filter (if set), then the base class's
         ``get_control_output`` (its own filter, ``get_control_output_``, compensation, logs)."""

@@ -131,6 +131,7 @@ def test_one_dimensional_policies_keep_their_settings_and_take_a_filter() -> Non
     plain = make_ar_eapo_controller("pendubot", policy=folder)
     assert tuple(plain.settings()) == _ONE_D_SETTINGS
     assert plain.lowpass is None and plain.controller_dt is None
+    assert plain.hardware_period == 0.002  # every AR-EAPO entry ran at 2 ms
     zero = make_ar_eapo_controller("pendubot", policy=folder, overrides=["passive_torque_limit=0"])
     assert zero.settings() == plain.settings()
     filtered = make_ar_eapo_controller(

@@ -322,7 +322,10 @@ def test_registered_controller_has_the_deployed_settings(robot: str, tmp_path: P
         "lowpass", [1.0, 1.0, 0.2, 0.2], [0.0, 0.0, 0.0, 0.0], 0.1
     )  # fmt: skip
     assert s["known_policy"] == f"V3_AR_EAPO ICRA 2025 hardware ({robot})"
-    assert hw.controller_dt == 0.002 and "ICRA 2025 hardware" in hw.vmax_source
+    assert hw.controller_dt == 0.002 == hw.hardware_period
+    assert "ICRA 2025 hardware" in hw.vmax_source
+    slow = make_ar_eapo_hardware_controller(robot, overrides=["controller_dt=0.005"])
+    assert slow.hardware_period == 0.005 == slow.settings()["controller_dt"]
     assert plain.settings() == {**s, "controller": "ar-eapo"}
     assert from_config.settings() == s
     x = random_states(20, VMAX[robot], seed=7)
