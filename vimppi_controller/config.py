@@ -540,6 +540,49 @@ class ModelDrawsConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class CompensationConfig:
+    """Friction compensation added to every command (``vimppi_controller/compensation.py``).
+
+    The torque ``cf_i tanh(dq_i / smoothing) + b_i dq_i`` per joint, clipped to ``limit``,
+    is added to the plan (and the sum clipped to the joint's torque limit). On the
+    passive joint of the real robot the rules allow up to 0.5 N m of it.
+
+    Attributes:
+        cf: Coulomb friction per joint [N m] (``[0, 0]``: off, the default).
+        b: viscous friction per joint [N m s/rad].
+        smoothing: velocity [rad/s] below which the Coulomb part fades out.
+        limit: the compensation's limit per joint [N m].
+        model_friction: ``keep`` plans with the model's friction as configured;
+            ``remove`` plans with the compensated friction taken out of the model
+            (the plant then looks frictionless to the plan where it is compensated).
+    """
+
+    cf: tuple[float, float] = (0.0, 0.0)
+    b: tuple[float, float] = (0.0, 0.0)
+    smoothing: float = 0.05
+    limit: tuple[float, float] = (0.5, 0.5)
+    model_friction: str = "keep"
+
+    def __post_init__(self) -> None:
+        for name in ("cf", "b", "limit"):
+            values = getattr(self, name)
+            if len(values) != 2 or not all(math.isfinite(v) and v >= 0 for v in values):
+                raise ConfigError(
+                    f"compensation.{name} must be two non-negative numbers, got {values}"
+                )
+        _positive(self, "smoothing", section="compensation")
+        if self.model_friction not in ("keep", "remove"):
+            raise ConfigError(
+                f"compensation.model_friction must be 'keep' or 'remove', "
+                f"got {self.model_friction!r}"
+            )
+
+    @property
+    def enabled(self) -> bool:
+        return any(v > 0 for v in (*self.cf, *self.b))
+
+
+@dataclasses.dataclass(frozen=True)
 class VIMPPIConfig:
     """Everything a ``VIMPPIController`` needs.
 
@@ -568,6 +611,7 @@ class VIMPPIConfig:
     estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
     model_draws: ModelDrawsConfig = dataclasses.field(default_factory=ModelDrawsConfig)
     identification: IdentificationConfig = dataclasses.field(default_factory=IdentificationConfig)
+    compensation: CompensationConfig = dataclasses.field(default_factory=CompensationConfig)
 
     def __post_init__(self) -> None:
         try:
@@ -626,12 +670,13 @@ SECTIONS: dict[str, type] = {
     "estimator": EstimatorConfig,
     "model_draws": ModelDrawsConfig,
     "identification": IdentificationConfig,
+    "compensation": CompensationConfig,
 }
 
 #: Sections added after the paper's configuration was fingerprinted: ``to_dict``
 #: leaves each out while it equals its default.
 _SECTIONS_OMITTED_AT_DEFAULT: tuple[str, ...] = (
-    "stabilizer", "spin_guard", "estimator", "model_draws", "identification",
+    "stabilizer", "spin_guard", "estimator", "model_draws", "identification", "compensation",
 )  # fmt: skip
 #: Keys added after the paper's configuration was fingerprinted: ``to_dict`` leaves
 #: each out while it has its default value.

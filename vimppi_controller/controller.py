@@ -21,6 +21,7 @@ import numpy as np
 
 from vimppi_controller import compile_cache, costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
+from vimppi_controller.compensation import FrictionCompensation
 from vimppi_controller.config import ConfigError, EstimatorConfig, VIMPPIConfig, load_config
 from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.identification import ModelIdentifier
@@ -70,6 +71,21 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             model.load_model_parameters(cfg.model) if isinstance(cfg.model, str) else cfg.model
         )
         self.model_params = model.make_params(cfg.robot, model_values, cfg.torque_limit)
+        #: friction compensation added to every command (None: off)
+        self.compensation: FrictionCompensation | None = None
+        comp = cfg.compensation
+        if comp.enabled:
+            self.compensation = FrictionCompensation(
+                cf=comp.cf, b=comp.b, smoothing=comp.smoothing, limit=comp.limit
+            )
+            if comp.model_friction == "remove":  # plan as if the compensated part were gone
+                p = self.model_params
+                self.model_params = p._replace(
+                    cf1=max(0.0, float(p.cf1) - comp.cf[0]),
+                    cf2=max(0.0, float(p.cf2) - comp.cf[1]),
+                    b1=max(0.0, float(p.b1) - comp.b[0]),
+                    b2=max(0.0, float(p.b2) - comp.b[1]),
+                )
         actuation = np.asarray(self.model_params.actuation)
         actuated = tuple(int(i) for i in np.flatnonzero(actuation))
         m = cfg.mppi
@@ -388,8 +404,15 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             # a writable copy: the official get_control_output adds the compensation
             # torques in place, and np.asarray of a float64 JAX array is a read-only view
             u_out = np.array(u, dtype=float)
+        u_model = u_out  # the torque the controller's model sees acting
+        if self.compensation is not None:
+            u_out = np.array(
+                self.compensation.apply(u_out, xs, self.model_params.torque_limit), dtype=float
+            )
+            if self.config.compensation.model_friction == "keep":
+                u_model = u_out
         if self.estimator is not None:
-            self.estimator.record(t, u_out)
+            self.estimator.record(t, u_model)
         return u_out
 
     def _guarded(self, xs: np.ndarray) -> bool:
