@@ -5,6 +5,8 @@ from pathlib import Path
 from setuptools import find_packages, setup
 
 HERE = Path(__file__).parent
+#: the manual's tools (mkdocs.yml, docs/): `mkdocs build --strict`, `mkdocs serve`
+DOCS = ["mkdocs>=1.6", "mkdocs-material>=9.5", "mkdocstrings[python]>=0.26"]
 
 setup(
     name="vimppi",
@@ -46,6 +48,13 @@ setup(
             "vimppi-tune = vimppi_controller.cli.tune:main",
             "vimppi-recoveries = vimppi_controller.cli.recoveries:main",
         ],
+        # what ar_eapo_policy adds to the core's registries, found by name
+        # (vimppi_controller/plugins.py): the core imports nothing from it
+        "vimppi.controllers": [
+            "ar-eapo = ar_eapo_policy.controller:make_ar_eapo_controller",
+        ],
+        "vimppi.warm_starts": ["ar_eapo = ar_eapo_policy.warm_start:AR_EAPO"],
+        "vimppi.input_errors": ["policy_file = ar_eapo_policy.loader:PolicyFileError"],
     },
     install_requires=[
         "numpy>=1.24",
@@ -66,9 +75,18 @@ setup(
         "tune": ["optuna>=3.6"],
         # --executor ray: runs as Ray tasks on this machine or a cluster
         "cluster": ["ray>=2.9"],
-        # the tests exercise both (about 20 s of extra install from wheels); pytest-xdist
-        # spreads the suite over the cores (pyproject.toml's addopts)
-        "dev": ["pytest>=7.4", "pytest-xdist>=3.5", "ruff>=0.5", "optuna>=3.6", "ray>=2.9"],
+        "docs": DOCS,
+        # the tests exercise the tuner, Ray and the manual's build (about 20 s of extra
+        # install from wheels); pytest-xdist spreads the suite over the cores
+        # (pyproject.toml's addopts)
+        "dev": [
+            "pytest>=7.4",
+            "pytest-xdist>=3.5",
+            "ruff>=0.5",
+            "optuna>=3.6",
+            "ray>=2.9",
+            *DOCS,
+        ],
         "gpu": ["jax[cuda12]>=0.4.30"],
     },
     classifiers=[

@@ -40,7 +40,7 @@ from vimppi_controller.model import MODEL_KEYS, check_robot
 from vimppi_controller.model_draws import check_ranges as check_draw_ranges
 from vimppi_controller.noise import INTERPOLATIONS
 from vimppi_controller.stabilizer import STABILIZERS, WHILE_ACTIVE
-from vimppi_controller.warm_start import WARM_STARTS
+from vimppi_controller.warm_start import check_warm_start
 
 
 def _find_config_dir() -> Path:
@@ -228,7 +228,15 @@ class MPPIConfig:
 
 @dataclasses.dataclass(frozen=True)
 class DetectorConfig:
-    """Disturbance detector: ``call_gap`` [s], ``model_mismatch`` [state units] or ``none``."""
+    """Disturbance detector: decides when the plan is re-seeded by the warm start.
+
+    Attributes:
+        name: ``call_gap`` (the time since the last call exceeds ``threshold``: how
+            the simulation stage's resets show), ``model_mismatch`` (a component of the
+            measured state departs from the model's prediction from the previous call by
+            more than ``threshold``; gaps over 0.5 s count too) or ``none``.
+        threshold: [s] for ``call_gap``, [state units] for ``model_mismatch``.
+    """
 
     name: str = "call_gap"
     threshold: float = 0.02
@@ -245,9 +253,14 @@ class DetectorConfig:
 class WarmStartConfig:
     """Warm-start generator used at the first call and after each detection.
 
-    ``policy`` (``ar_eapo`` only): a ``model.zip`` or its folder; ``None`` uses
-    the project's own policy for the robot. ``vmax``: the policy's velocity
-    scale [rad/s]; ``None`` takes it from the policy's training config.
+    Attributes:
+        name: ``zero`` (the paper's), ``keep`` (the time-shifted plan) or a generator
+            a package registers (``ar_eapo``: the AR-EAPO policy rolled through the
+            rollout model; ``vimppi_controller.warm_start``).
+        policy: (``ar_eapo`` only) a ``model.zip`` or its folder; ``None`` uses the
+            project's own policy for the robot.
+        vmax: the policy's velocity scale [rad/s]; ``None`` takes it from the
+            policy's training config.
     """
 
     name: str = "zero"
@@ -255,10 +268,10 @@ class WarmStartConfig:
     vmax: float | None = None
 
     def __post_init__(self) -> None:
-        if self.name not in WARM_STARTS:
-            raise ConfigError(
-                f"unknown warm start {self.name!r}: choose one of {', '.join(sorted(WARM_STARTS))}"
-            )
+        try:
+            check_warm_start(self.name)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
         if self.vmax is not None and self.vmax <= 0:
             raise ConfigError(f"warm_start.vmax must be positive, got {self.vmax}")
 

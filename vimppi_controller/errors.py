@@ -6,7 +6,9 @@ usage errors). Bad input is one of the project's own error types:
 
 * ``vimppi_controller.config.ConfigError``: config keys and values, YAML syntax
   (the message names the file and line), config files that do not exist;
-* ``ar_eapo_policy.loader.PolicyFileError``: policy files and folders;
+* the exception types packages declare as entry points of ``vimppi.input_errors``
+  (``vimppi_controller.plugins``): ``ar_eapo_policy.loader.PolicyFileError``, for
+  policy files and folders;
 * ``vimppi_controller.harness.trajectory.TrajectoryError``: trajectory files;
 * ``FileExistsError``: an existing result, kept unless ``--force``;
 * ``FileNotFoundError``: a path given on the command line that does not exist;
@@ -32,13 +34,14 @@ class UsageError(ValueError):
 
 def input_error_types() -> tuple[type[Exception], ...]:
     """The exception types that mean bad input (imported on demand: no torch at import)."""
-    from ar_eapo_policy.loader import PolicyFileError
+    from vimppi_controller import plugins
     from vimppi_controller.config import ConfigError
     from vimppi_controller.harness.trajectory import TrajectoryError
 
+    declared = [p.load() for p in plugins.entry_points(plugins.INPUT_ERRORS_GROUP).values()]
     return (
         ConfigError,
-        PolicyFileError,
+        *declared,
         TrajectoryError,
         UsageError,
         FileExistsError,

@@ -260,7 +260,7 @@ class Planner:
         integrator: rollout integrator name; ``integrator_options`` its options
             (both kept as attributes).
         detector: detector name (``detectors.DETECTORS``).
-        warm_start_name: warm-start generator name (``warm_start.WARM_STARTS``).
+        warm_start_name: warm-start generator name (``warm_start.warm_start_names()``).
         smoothing_window: moving-average window of the update (1: none).
         rollout_unroll: horizon steps per iteration of the rollout loop; 0 unrolls
             the whole horizon (on XLA CPU 1.4-2.8x faster than a loop, whose
