@@ -42,7 +42,8 @@ a control loop").
 ``Planner`` (noise sampling, rollout, cost, weighting/update, the rest of the
 jitted step, Python/dispatch). The experiments behind the rollout's speed
 (rollout forms, transcendental functions, other noise generators, XLA settings)
-live in ``scripts/controller_experiments.py``.
+and what they concluded are in the manual (``docs/guides/performance.md``) and
+``results/controller_experiments.md``.
 
 ``--json`` prints one JSON object on the last line: the first requested row's
 ``samples``, ``horizon``, ``integrator``, ``median_ms``, ``p99_ms``, ``hz`` at
@@ -259,8 +260,8 @@ def limits_text(prof: dict[str, Any]) -> list[str]:
     ]
     lines.append(
         "The experiments behind these forms (rollout options, transcendental functions, other "
-        "noise generators, XLA settings) are in `scripts/controller_experiments.py` "
-        "(`results/controller_experiments.md`)."
+        "noise generators, XLA settings) are in `results/controller_experiments.md` and the "
+        "manual's performance guide (`docs/guides/performance.md`)."
     )
     return lines
 

@@ -1,5 +1,5 @@
-"""Timing machinery of the controller benchmarks (``scripts/benchmark_controller.py`` and
-``scripts/controller_experiments.py``): the machine, the replayed states, controllers that
+"""Timing machinery of the controller benchmark (``scripts/benchmark_controller.py``):
+the machine, the replayed states, controllers that
 replay them call by call (in this process, or a baseline checkout's in a child process),
 interleaved timing with a load probe, and the profile of one call's jitted pieces.
 
