@@ -21,7 +21,7 @@ theme:
     - search.suggest
 validation:
   anchors: warn
-  unrecognized_links: info
+  unrecognized_links: warn
 markdown_extensions:
   - admonition
   - attr_list

@@ -30,8 +30,7 @@ ROOT = Path(__file__).resolve().parents[2]
 _ENTRY = re.compile(r"^(?P<names>[A-Za-z_][A-Za-z0-9_]*(?:\s*,\s*[A-Za-z_][A-Za-z0-9_]*)*)\s*:\s?")
 
 
-@dataclasses.dataclass(frozen=True)
-class Key:
+class Key(typing.NamedTuple):
     """One YAML key of a section."""
 
     key: str  # as written in YAML (``lambda``, not ``lambda_``)
@@ -42,8 +41,7 @@ class Key:
     documented: bool  # described somewhere in the class's docstring
 
 
-@dataclasses.dataclass(frozen=True)
-class Section:
+class Section(typing.NamedTuple):
     """One dataclass: a YAML section (``mppi``) or the top level (``""``)."""
 
     name: str

@@ -96,7 +96,9 @@ def on_files(files: Files, config: Any) -> Files:
         )
         return True
 
-    pages = [p.relative_to(ROOT).as_posix() for t in INCLUDED_TREES for p in (ROOT / t).rglob("*.md")]
+    pages = [
+        p.relative_to(ROOT).as_posix() for t in INCLUDED_TREES for p in (ROOT / t).rglob("*.md")
+    ]
     pages = [p for p in pages if not SKIPPED_PARTS & set(p.split("/"))] + list(INCLUDED_PAGES)
     for page in pages:
         add(page)

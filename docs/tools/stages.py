@@ -143,16 +143,16 @@ def table(root: Path = ROOT, stages: Path = STAGES) -> str:
 
 def readme_block(text: str) -> str:
     """The table between the README's markers."""
-    match = re.search(re.escape(BEGIN) + r"\n(.*?)\n" + re.escape(END), text, flags=re.S)
+    match = re.search(re.escape(BEGIN) + r"\n(.*?)" + re.escape(END), text, flags=re.S)
     if match is None:
         raise StageTableError(f"README.md lacks the stage table's markers ({BEGIN} ... {END})")
-    return match.group(1)
+    return match.group(1).rstrip("\n")
 
 
 def with_table(text: str, new: str) -> str:
     """``text`` with the block between the markers replaced by ``new``."""
     readme_block(text)  # the markers exist
-    pattern = re.escape(BEGIN) + r"\n.*?\n" + re.escape(END)
+    pattern = re.escape(BEGIN) + r"\n.*?" + re.escape(END)
     return re.sub(pattern, lambda _: f"{BEGIN}\n{new}\n{END}", text, count=1, flags=re.S)
 
 
@@ -169,7 +169,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             text = README.read_text(encoding="utf-8")
             if args.check:
                 if readme_block(text) != new:
-                    print("stages.py: the README's stage table is stale: run --write", file=sys.stderr)
+                    print(
+                        "stages.py: the README's stage table is stale: run --write", file=sys.stderr
+                    )
                     return 1
                 return 0
             README.write_text(with_table(text, new), encoding="utf-8")
