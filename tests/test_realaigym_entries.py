@@ -24,6 +24,12 @@ from vimppi_controller.config import ConfigError, load_config
 from vimppi_controller.controller import VIMPPIController
 from vimppi_controller.entry import make_leaderboard_config
 from vimppi_controller.harness.perturbation import draw_schedule
+from vimppi_controller.safety import (
+    ENV_STATS,
+    SafetyGuard,
+    load_safety_settings,
+    rules_torque_limit,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 REALAIGYM = ROOT / "scripts" / "realaigym"
@@ -113,22 +119,58 @@ def test_simulation_entry_defines_what_the_scorer_reads(
 
 
 @pytest.mark.parametrize("robot", sorted(HARDWARE))
-def test_hardware_entry_defines_dt_robot_and_limits(robot: str, stub_compile: list[str]) -> None:
+def test_hardware_entry_defines_dt_robot_and_limits(
+    robot: str, stub_compile: list[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What ``experiments/icra_2025/leaderboard_score_run.py`` reads: ``controller``, ``dt``,
+    ``robot``, ``leaderboard_config`` (its ``name`` the file name minus ``con_`` and the
+    robot, as the official AR-EAPO entries have it)."""
+    monkeypatch.delenv(ENV_STATS, raising=False)
     path = HARDWARE[robot]
     module = run_entry.load_entry(path)
     _check_leaderboard_config(path, module.leaderboard_config)
     assert module.leaderboard_config["csv_path"] == "trajectory.csv"
+    assert module.name == module.leaderboard_config["name"] == "vimppi"
+    assert path.stem == f"con_{module.name}_{robot}"
     assert module.dt == 0.005
     assert module.t_final == 60.0
-    assert module.robot == "double_pendulum"
-    assert module.configuration == robot
-    controller = module.controller
-    assert controller.robot == robot
-    assert controller.config == load_config(f"{robot}_hardware", robot=robot)
-    assert module.torque_limit == ([5.0, 0.5] if robot == "pendubot" else [0.5, 5.0])
+    assert module.robot == robot  # the score script saves under data/<design>/<robot>/
+    # the rules' limits, enforced by the safety guard the controller is wrapped in
+    limits = rules_torque_limit(robot)
+    assert limits == ((6.0, 0.5) if robot == "pendubot" else (0.5, 6.0))
+    assert module.torque_limit == list(limits)
+    guard = module.controller
+    assert isinstance(guard, SafetyGuard)
+    assert guard.torque_limit == limits and guard.period == module.dt
+    assert guard.settings == load_safety_settings(path.with_name("safety.yaml"))
+    assert guard.stats_path.parent == Path("data", "safety")
+    assert guard.stats_path.name.startswith(f"{path.stem}-")
+    # the configuration it runs: one constant per entry
+    planner = guard.inner
+    assert isinstance(planner, VIMPPIController) and planner is module.planner
+    assert f"{robot}_hardware" == module.CONFIG
+    assert planner.robot == guard.robot == robot
+    assert planner.config == load_config(module.CONFIG, robot=robot)
+    assert np.all(np.asarray(planner.model_params.torque_limit) <= np.asarray(limits))
     # upstream hardware VIMPPI: sigma 0.075 on the pendubot, 0.2 on the acrobot
-    assert controller.config.mppi.sigma == ((0.075, 0.075) if robot == "pendubot" else (0.2, 0.2))
+    assert planner.config.mppi.sigma == ((0.075, 0.075) if robot == "pendubot" else (0.2, 0.2))
     assert stub_compile == ["init_"]
+
+
+def test_hardware_entry_checks_its_safety_file_before_compiling(
+    tmp_path: Path, stub_compile: list[str]
+) -> None:
+    copy = tmp_path / "con_mine_pendubot.py"
+    shutil.copy(HARDWARE["pendubot"], copy)
+    with pytest.raises(ConfigError, match=r"safety\.yaml does not exist"):
+        run_entry.load_entry(copy)
+    (tmp_path / "safety.yaml").write_text("safety:\n  overrun_call: 2\n")
+    with pytest.raises(ConfigError, match=r"safety\.overrun_call"):
+        run_entry.load_entry(copy)
+    assert stub_compile == []  # nothing compiled
+    (tmp_path / "safety.yaml").write_text("safety:\n  overrun_calls: 2\n")
+    module = run_entry.load_entry(copy)
+    assert module.name == "mine" and module.controller.settings.overrun_calls == 2
 
 
 def test_environment_chooses_config_and_overrides(
@@ -240,10 +282,8 @@ def compiled() -> dict[str, ModuleType]:
     with pytest.MonkeyPatch.context() as mp:
         mp.delenv("VIMPPI_CONFIG", raising=False)
         mp.setenv("VIMPPI_OVERRIDES", FEW_SAMPLES)
-        return {
-            "simulation": run_entry.load_entry(SIM["pendubot", "vimppi"]),
-            "hardware": run_entry.load_entry(HARDWARE["acrobot"]),
-        }
+        # the hardware entries compile in test_hardware_entries.py
+        return {"simulation": run_entry.load_entry(SIM["pendubot", "vimppi"])}
 
 
 def _cache_size(controller: VIMPPIController) -> int | None:
@@ -252,9 +292,8 @@ def _cache_size(controller: VIMPPIController) -> int | None:
     return size() if callable(size) else None
 
 
-@pytest.mark.parametrize("stage", ["simulation", "hardware"])
-def test_entry_controller_is_ready(compiled: dict[str, ModuleType], stage: str) -> None:
-    controller = compiled[stage].controller
+def test_entry_controller_is_ready(compiled: dict[str, ModuleType]) -> None:
+    controller = compiled["simulation"].controller
     passive = 1 if controller.robot == "pendubot" else 0
     limit = np.asarray(controller.model_params.torque_limit)
     assert controller.config.mppi.samples == 64
@@ -264,7 +303,7 @@ def test_entry_controller_is_ready(compiled: dict[str, ModuleType], stage: str) 
     for _ in range(20):
         x = np.concatenate([rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3.0, 3.0, 2)])
         u = controller.get_control_output(x, t)
-        t += compiled[stage].dt if stage == "hardware" else 0.002
+        t += 0.002
         assert isinstance(u, np.ndarray) and u.shape == (2,)
         assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= limit + 1e-6)
         assert u[passive] == 0.0
@@ -308,7 +347,6 @@ def test_run_entry_writes_the_scorer_layout(
         SIM["acrobot", "vimppi"],
         SIM["pendubot", "vimppi_ar_eapo"],
         SIM["acrobot", "vimppi_ar_eapo"],
-        HARDWARE["pendubot"],
     ],
     ids=lambda p: str(p.relative_to(REALAIGYM)),
 )

@@ -333,7 +333,7 @@ def test_save_writes_the_stats_file_beside_the_controllers(tmp_path):
     assert saved == json.loads(json.dumps(guard.stats()))
     assert saved["events"] == {**dict.fromkeys(EVENTS, 0), "nonfinite_state": 1}
     assert saved["clipped_calls"] == 1 and saved["torque_limit"] == [6.0, 0.5]
-    assert saved["period_s"] == PERIOD and saved["settings"]["stale_calls"] == 20
+    assert saved["period_s"] == PERIOD and saved["settings"]["stale_calls"] == 40
     assert (tmp_path / "run" / "inner.txt").is_file() and "save_" in inner.hooks
 
 

@@ -48,6 +48,7 @@ import atexit
 import dataclasses
 import json
 import math
+import os
 import time
 import typing
 from collections.abc import Callable, Mapping, Sequence
@@ -77,6 +78,9 @@ EVENTS: tuple[str, ...] = (
 )
 #: The statistics file :meth:`SafetyGuard.save_` writes into a run's folder.
 STATS_FILE = "safety_stats.json"
+#: Where a hardware entry's guard writes its stats at exit (a JSON file), read by
+#: :func:`entry_stats_path`; default ``data/safety/<entry>-<date>-<time>.json``.
+ENV_STATS = "VIMPPI_SAFETY_STATS"
 
 
 def rules_torque_limit(
@@ -107,8 +111,8 @@ class SafetySettings:
 
     safe_torque: str = "zero"
     damping: tuple[float, float] = (0.0, 0.0)
-    stale_calls: int | None = 20
-    stale_time: float | None = 0.1
+    stale_calls: int | None = 40
+    stale_time: float | None = 0.2
     stale_tolerance: float = 0.0
     overrun_calls: int = 3
 
@@ -201,6 +205,16 @@ def load_safety_settings(path: str | Path, section: str = "safety") -> SafetySet
         return SafetySettings.from_dict(raw, where=section)
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
+
+
+def entry_stats_path(entry_file: str | Path, environ: Mapping[str, str] | None = None) -> Path:
+    """The stats file of a hardware entry's run: ``$VIMPPI_SAFETY_STATS``, else
+    ``data/safety/<entry file stem>-<YYYYmmdd-HHMMSS>.json`` (relative: resolved against
+    the working folder at the guard's first call, the official ``data/`` beside it)."""
+    env = os.environ if environ is None else environ
+    if env.get(ENV_STATS):
+        return Path(env[ENV_STATS])
+    return Path("data", "safety", f"{Path(entry_file).stem}-{time.strftime('%Y%m%d-%H%M%S')}.json")
 
 
 def controller_dt(controller: Any) -> float | None:

@@ -1,45 +1,58 @@
 """VIMPPI for the acrobot: an entry for the real-hardware stage (ICRA 2025).
 
-Defines what the organizers' hardware loop reads from an entry: a ready
-``controller`` (an ``AbstractController``, goal set, ``init()`` done),
-``leaderboard_config``, the loop period ``dt`` [s], the run length ``t_final``
-[s], ``robot`` and the motor ``torque_limit`` [Nm]. The loop calls
-``controller.get_control_output(x, t)`` with the measured state and the
-measured (wall-clock) time since the start; the controller interpolates its
-plan by that time, so jitter in the loop period is absorbed.
+In the layout of the organizers' ``experiments/icra_2025/con_<name>_<robot>.py`` entries:
+``leaderboard_score_run.py con_vimppi_acrobot.py`` imports this file and reads
 
-All compilation happens at import: the first call of the run comes right after
-the start and finds the control step compiled for the loop's argument types.
+* ``controller``: ready (goal set, ``init()`` done, the control step compiled at import:
+  the first call comes right after the start), wrapped in the safety guard
+  (``vimppi_controller.safety.SafetyGuard``);
+* ``dt``: the loop period [s], the config's ``controller_dt`` (0.005);
+* ``robot``: ``"acrobot"`` (the score script saves the run under ``data/<design>/acrobot/``);
+* ``leaderboard_config``: ``name`` is the file name minus ``con_`` and ``_acrobot``
+  (``vimppi``), ``csv_path`` the ``trajectory.csv`` the hardware loop writes.
 
-Config: ``configs/acrobot_hardware.yaml`` (Table I with a 0.005 s loop, torque
-limits [0.5, 5.0] Nm, sigma 0.2 as the upstream hardware VIMPPI). The
-passive joint's 0.5 Nm is the room the rules leave for friction compensation;
-the controller itself commands exactly 0 Nm there. Needs this project in the
-environment (``pip install -e /path/to/vimppi``). Settings, read at import:
+The reset wrapper calls ``controller.get_control_output_(x, t)`` with the previous step's
+motor replies and the loop's clock; the controller shifts its plan by that time, so the
+loop's jitter is absorbed. The guard answers a non-finite or stale state, a plan that
+fails and a run of calls slower than ``dt`` with a safe torque, counts each, and never
+lets a torque beyond ``torque_limit`` out: the rules' 6 N m on the active joint and the
+0.5 N m the passive joint may use for friction compensation. Its settings are the
+``safety:`` section of ``safety.yaml`` beside this file; its counts go to
+``data/safety/con_vimppi_acrobot-<date>-<time>.json`` at exit (``VIMPPI_SAFETY_STATS``
+names another file) and into ``safety_stats.json`` of a run folder the controller is
+saved to. What an operator checks before a run: ``README.md`` beside this file.
 
-* ``VIMPPI_CONFIG``: a YAML file or a name in the project's ``configs/`` used
-  instead of ``DEFAULT_CONFIG`` (e.g. one with ``model:`` pointing at the
-  hardware's identified ``model_parameters.yml``);
-* ``VIMPPI_OVERRIDES``: ``;``-separated ``key=value`` overrides applied last,
-  e.g. ``samples=2048``.
+Needs this project in the environment (``pip install -e /path/to/vimppi``). Settings,
+read at import: ``VIMPPI_CONFIG`` (a YAML file or a name in the project's ``configs/``
+used instead of ``CONFIG`` for one run) and ``VIMPPI_OVERRIDES`` (``;``-separated
+``key=value`` overrides applied last, e.g. ``samples=2048``).
 """
 
+from pathlib import Path
+
 try:
-    from vimppi_controller.entry import entry_controller
+    from vimppi_controller.entry import entry_controller, entry_name
+    from vimppi_controller.safety import (
+        SafetyGuard,
+        entry_stats_path,
+        load_safety_settings,
+        rules_torque_limit,
+    )
 except ImportError as err:  # pragma: no cover - depends on the user's environment
     raise ImportError(
         "con_vimppi_acrobot.py needs the vimppi package in this environment: "
         "run `pip install -e /path/to/vimppi` (the checkout of the VIMPPI project)"
     ) from err
 
-#: Configuration of the double pendulum this entry controls.
-ROBOT = "acrobot"
-#: Config used unless VIMPPI_CONFIG is set: a YAML path or a name in configs/.
-DEFAULT_CONFIG = "acrobot_hardware"
+robot = "acrobot"
+#: The configuration this entry runs: a name in the project's configs/ or a YAML path.
+CONFIG = "acrobot_hardware"
+#: The safety guard's settings (its `safety:` section), beside this file.
+SAFETY_FILE = Path(__file__).with_name("safety.yaml")
 #: Shown in the leaderboard's Username column: put your own there.
 USERNAME = "vimppi"
 
-name = "vimppi"
+name = entry_name(__file__).removesuffix(f"_{robot}")
 leaderboard_config = {
     "csv_path": "trajectory.csv",
     "name": name,
@@ -49,17 +62,15 @@ leaderboard_config = {
     "username": USERNAME,
 }
 
-
-controller = entry_controller(ROBOT, DEFAULT_CONFIG)
-
-#: Hardware loop period [s] (the config's controller_dt, 0.005).
-dt = controller.config.controller_dt
+#: The rules' torque limits [N m]: 0.5 on the passive joint 1, 6.0 on joint 2.
+torque_limit = list(rules_torque_limit(robot))
+safety_settings = load_safety_settings(SAFETY_FILE)  # before compiling: a bad file fails at once
+#: The planner, compiled (``init()``) for the loop's argument types.
+planner = entry_controller(robot, CONFIG)
+#: Loop period [s].
+dt = planner.config.controller_dt
 #: Run length [s].
 t_final = 60.0
-#: Both motors stay enabled on the rig (as in the organizers' template); the
-#: controller keeps the passive one at 0 Nm.
-robot = "double_pendulum"
-#: The configuration the controller plans for (acrobot: joint 2 actuated).
-configuration = ROBOT
-#: Motor torque limits [Nm] for the loop's safety clip.
-torque_limit = [float(v) for v in controller.model_params.torque_limit]
+controller = SafetyGuard(
+    planner, torque_limit, dt, safety_settings, stats_path=entry_stats_path(__file__)
+)
