@@ -277,9 +277,10 @@ def markdown(result: dict[str, Any]) -> str:
                 f"{p['max_ms']:.2f} | {p['misses']} / {p['calls']} ({100 * p['miss_share']:.1f} %) "
                 f"| {'yes' if p['p99_ms'] < row['period_ms'] else 'no'} | {ratio[0]} | {ratio[1]} |"
             )
+    sources = {row["robot"]: row["states"] for row in result["rows"]}
     lines += [
         "",
-        f"States: {result['rows'][0]['states'] if result['rows'] else '-'}.",
+        "States replayed: " + "; ".join(f"{k}: {v}" for k, v in sources.items()) + ".",
         "",
     ]
     return "\n".join(lines)
