@@ -445,3 +445,13 @@ def test_bad_settings_say_what_is_wrong(tmp_path, text, message):
 def test_missing_settings_file_says_what_to_do(tmp_path):
     with pytest.raises(ConfigError, match=r"does not exist: copy the entry's safety\.yaml"):
         load_safety_settings(tmp_path / "nope.yaml")
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"stale_calls": 2.5}, {"stale_calls": True}, {"overrun_calls": 0}, {"overrun_calls": 1.5}],
+)
+def test_counts_in_settings_are_whole_numbers(kwargs):
+    with pytest.raises(ConfigError, match="must be an integer >= 1"):
+        SafetySettings(**kwargs)
+    assert SafetySettings(stale_calls=3.0, overrun_calls=2.0).stale_calls == 3

@@ -7,16 +7,18 @@ harness's path: it calls the wrapped controller's ``get_control_output``) or
 ``GlobalPolicyTestingControllerV2`` takes: it calls the wrapped ``get_control_output_``)
 as follows, in this order:
 
-1. **non-finite state** (a NaN or inf in ``x``): the safe state torque, zero on both
-   joints; the wrapped controller is not called (a NaN would enter its plan).
+1. **non-finite state** (a NaN or inf in ``x``): zero torque on both joints; the
+   wrapped controller is not called (a NaN would enter its plan).
 2. **stale state**: the motor replies stopped changing at all. The same state (every
    entry within ``stale_tolerance`` of the previous call's, exact repetition with the
    default 0) seen for more than ``stale_calls`` consecutive calls, or for longer than
    ``stale_time`` seconds of ``t``, is stale: zero torque, the wrapped controller not
-   called, until the state changes. A live motor's 12-bit velocity estimate never
-   repeats bit for bit for long (noise, SPEC section 10); a state that does is a dead
-   bus or a frozen driver. On a noiseless simulated robot at rest it can also be the
-   truth: the thresholds leave the first command time to move the robot.
+   called, until the state changes. A live robot's replies are not expected to repeat
+   bit for bit for long (the records show 0.03-0.06 rad/s of velocity noise at
+   standstill, SPEC section 10); replies that do point to a dead bus or a frozen
+   driver. On a noiseless simulated robot held still (by friction, at rest) it can also
+   be the truth: the defaults leave room for that (the noiseless twin repeated a
+   pendubot's state for at most 19 calls at 5 ms).
 3. the wrapped controller's call, timed (wall clock):
    * **plan failure**: it raised an ``Exception`` (``plan_exception``) or returned a
      torque that is not two finite numbers (``plan_nonfinite``): the safe torque;
@@ -27,7 +29,7 @@ as follows, in this order:
 4. every torque that leaves the guard is clipped to ``torque_limit`` per joint; each
    clipped call and each clipped joint is counted.
 
-The safe torque of steps 3's faults is ``zero`` or ``damping``: ``-kd * dq``, clipped to
+The safe torque of step 3's faults is ``zero`` or ``damping``: ``-kd * dq``, clipped to
 the limits. Faults of the state itself (steps 1-2) always give zero: damping needs a
 velocity one can trust.
 
@@ -92,6 +94,17 @@ def rules_torque_limit(
     return tuple(float(active) if a else float(passive) for a in act)  # type: ignore[return-value]
 
 
+def _count(value: Any) -> bool:
+    """Whether ``value`` is a whole number >= 1 (not a bool)."""
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and float(value).is_integer()
+        and value >= 1
+    )
+
+
 @dataclasses.dataclass(frozen=True)
 class SafetySettings:
     """How the guard reacts (the limits and the period are the guard's arguments).
@@ -133,12 +146,12 @@ class SafetySettings:
                 "safety.safe_torque is 'damping' but safety.damping is zero: give kd per "
                 "joint (e.g. damping: [0.1, 0.1]) or use safe_torque: zero"
             )
-        if self.stale_calls is not None and (
-            isinstance(self.stale_calls, bool) or int(self.stale_calls) < 1
-        ):
-            raise ConfigError(
-                f"safety.stale_calls must be an integer >= 1 or null, got {self.stale_calls!r}"
-            )
+        if self.stale_calls is not None:
+            if not _count(self.stale_calls):
+                raise ConfigError(
+                    f"safety.stale_calls must be an integer >= 1 or null, got {self.stale_calls!r}"
+                )
+            object.__setattr__(self, "stale_calls", int(self.stale_calls))
         if self.stale_time is not None and not (
             self.stale_time > 0 and math.isfinite(self.stale_time)
         ):
@@ -152,10 +165,11 @@ class SafetySettings:
             )
         if not (self.stale_tolerance >= 0 and math.isfinite(self.stale_tolerance)):
             raise ConfigError(f"safety.stale_tolerance must be >= 0, got {self.stale_tolerance!r}")
-        if isinstance(self.overrun_calls, bool) or int(self.overrun_calls) < 1:
+        if not _count(self.overrun_calls):
             raise ConfigError(
                 f"safety.overrun_calls must be an integer >= 1, got {self.overrun_calls!r}"
             )
+        object.__setattr__(self, "overrun_calls", int(self.overrun_calls))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None, where: str = "safety") -> SafetySettings:
