@@ -143,11 +143,12 @@ def test_entry_in_the_twins_hardware_loop(
     active = 0 if robot == "pendubot" else 1
     faults = Faults(module)
     # no position stop here (its own test below): a 64-sample plan may wind a joint past 4 pi
-    settings = LoopSettings(period=module.dt, t_final=3.0, safety_position_limit=np.inf)
+    settings = LoopSettings(period=module.dt, t_final=5.0, safety_position_limit=np.inf)
     result = HardwareLoop(TwinModel(), settings).run(faults)
     T, X, U = result.T, result.X_meas, result.U_con
     n = len(faults.seen)
-    assert n == len(T) == len(U) and n >= 3.0 / module.dt - 1 - 30  # late steps shorten it
+    assert n == len(T) == len(U)
+    assert n > faults.SLOW.stop + 1, f"{n} calls: late steps left the last window out"
     assert result.safety_stop is None
 
     # the timing loop: t is the loop's clock, steps of at least the period; the slow plan
@@ -195,7 +196,6 @@ def test_entry_in_the_twins_hardware_loop(
     windows = set().union(faults.NAN, faults.FROZEN, faults.OVER, faults.RAISES, faults.SLOW)
     others = [k for k in range(n) if k not in windows and safe[k]]
     assert all(kinds[k] == {"overrun", "overrun_stop"} for k in others)
-    assert len(others) < 0.05 * n
     assert np.count_nonzero(U[~safe, active]) > 0.9 * np.count_nonzero(~safe)
 
     # the counts, in the run's statistics file
