@@ -441,3 +441,63 @@ def quantise(value: float, quantum: float) -> float:
     if quantum <= 0.0:
         return value
     return quantum * (math.floor(value / quantum + 0.5) - 0.5)
+
+
+# ---------------------------------------------------------------------------
+# Array forms (NumPy): many windows or runs at once, the same arithmetic as above.
+# ---------------------------------------------------------------------------
+
+
+def lagged_rk4_step_array(
+    p: m.ModelParams,
+    x: np.ndarray,
+    tau: np.ndarray,
+    target: np.ndarray,
+    lag: float,
+    h: np.ndarray | float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`lagged_rk4_step` on arrays: ``x (..., 4)``, ``tau, target (..., 2)``, ``h (...)``.
+
+    ``p`` holds floats (or arrays that broadcast against ``x[..., 0]``); the physics is
+    ``model.xdot_terms`` with ``xp=np``, the torque the exact first-order response at the
+    stage times ``0, h/2, h`` as in the scalar step. Returns ``(x_next, tau_next)``.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    tau = np.asarray(tau, dtype=np.float64)
+    target = np.asarray(target, dtype=np.float64)
+    h = np.asarray(h, dtype=np.float64)
+    t1, t2 = target[..., 0], target[..., 1]
+    if lag > 0.0:
+        e_half = np.exp(-0.5 * h / lag)
+        e_full = e_half * e_half
+        d1, d2 = tau[..., 0] - t1, tau[..., 1] - t2
+        u0 = (tau[..., 0], tau[..., 1])
+        uh = (t1 + d1 * e_half, t2 + d2 * e_half)
+        u1 = (t1 + d1 * e_full, t2 + d2 * e_full)
+    else:
+        u0 = uh = u1 = (t1, t2)
+    f = m.xdot_terms
+    q1, q2, v1, v2 = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
+    hh = 0.5 * h
+    a1, a2, a3, a4 = f(p, q1, q2, v1, v2, u0[0], u0[1], np)
+    b1, b2, b3, b4 = f(p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, *uh, np)
+    c1, c2, c3, c4 = f(p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, *uh, np)
+    e1, e2, e3, e4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, *u1, np)
+    x_next = np.stack(
+        [
+            q1 + h * ((a1 + 2.0 * (b1 + c1) + e1) / 6.0),
+            q2 + h * ((a2 + 2.0 * (b2 + c2) + e2) / 6.0),
+            v1 + h * ((a3 + 2.0 * (b3 + c3) + e3) / 6.0),
+            v2 + h * ((a4 + 2.0 * (b4 + c4) + e4) / 6.0),
+        ],
+        axis=-1,
+    )
+    return x_next, np.stack(u1, axis=-1) * np.ones_like(tau)
+
+
+def quantise_array(value: np.ndarray, quantum: float) -> np.ndarray:
+    """:func:`quantise` on arrays (the driver grid, odd multiples of ``quantum / 2``)."""
+    value = np.asarray(value, dtype=np.float64)
+    if quantum <= 0.0:
+        return value
+    return quantum * (np.floor(value / quantum + 0.5) - 0.5)
