@@ -125,9 +125,8 @@ def torque_at(
         j = np.searchsorted(onsets[:, i], t[..., i], side="right") - 1
         jj = np.clip(j, 0, None)
         if lag > 0.0:
-            val = target[jj, i] + (tau_on[jj, i] - target[jj, i]) * np.exp(
-                -(t[..., i] - onsets[jj, i]) / lag
-            )
+            age = np.maximum(t[..., i] - onsets[jj, i], 0.0)
+            val = target[jj, i] + (tau_on[jj, i] - target[jj, i]) * np.exp(-age / lag)
         else:
             val = target[jj, i]
         tau[..., i] = np.where(j < 0, 0.0, val)
@@ -280,6 +279,46 @@ def subset(ws: WindowSet, mask: np.ndarray) -> WindowSet:
 
 
 @dataclasses.dataclass(frozen=True)
+class FastPath:
+    """A second torque path, for testing what the twin's one-lag actuation leaves out.
+
+    ``fraction`` of every command change reaches the joint with time constant ``lag``; the
+    rest with the twin's ``actuation.lag`` (both after ``transport_delay``). The motors'
+    reported torque has this shape (about half within one 2 ms loop, the rest over about
+    10 ms). ``TwinModel`` has no such field: the hardware loop runs one lag.
+    """
+
+    fraction: float = 0.0
+    lag: float = 0.0
+
+
+def _stage_torques(
+    tau: np.ndarray, tgt: np.ndarray, lag: float, h: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A first-order path's torque at the RK4 stage times ``0, h/2, h``."""
+    if lag <= 0.0:
+        return tgt, tgt, tgt
+    e_half = np.exp(-0.5 * h / lag)[..., None]
+    return tau, tgt + (tau - tgt) * e_half, tgt + (tau - tgt) * e_half * e_half
+
+
+def _rk4_stage_step(
+    p: m.ModelParams, x: np.ndarray, u0: np.ndarray, uh: np.ndarray, u1: np.ndarray, h: np.ndarray
+) -> np.ndarray:
+    """RK4 with given stage torques (the arithmetic of ``lagged_rk4_step_array``)."""
+    f = m.xdot_terms
+    q1, q2, v1, v2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
+    hh = 0.5 * h
+    a = f(p, q1, q2, v1, v2, u0[:, 0], u0[:, 1], np)
+    b = f(p, q1 + hh * a[0], q2 + hh * a[1], v1 + hh * a[2], v2 + hh * a[3], uh[:, 0], uh[:, 1], np)
+    c = f(p, q1 + hh * b[0], q2 + hh * b[1], v1 + hh * b[2], v2 + hh * b[3], uh[:, 0], uh[:, 1], np)
+    d = f(p, q1 + h * c[0], q2 + h * c[1], v1 + h * c[2], v2 + h * c[3], u1[:, 0], u1[:, 1], np)
+    return np.stack(
+        [x[:, i] + h * ((a[i] + 2.0 * (b[i] + c[i]) + d[i]) / 6.0) for i in range(4)], axis=1
+    )
+
+
+@dataclasses.dataclass(frozen=True)
 class Replay:
     """Open-loop prediction of a window set: ``q``, ``v`` ``(W, L, 2)`` at the sample times."""
 
@@ -293,6 +332,7 @@ def replay(
     *,
     h_max: float = H_MAX,
     velocity_offset: np.ndarray | None = None,
+    fast: FastPath | None = None,
 ) -> Replay:
     """Integrate every window of ``ws`` open loop through ``twin`` (module docstring).
 
@@ -301,6 +341,7 @@ def replay(
         ws: the windows.
         h_max: largest integration step [s].
         velocity_offset: optional ``(W, 2)`` added to the start velocities.
+        fast: an optional second torque path (:class:`FastPath`; not the loop's physics).
     """
     W, L, K0 = ws.count, ws.length, ws.back
     p = twin.plant_params().as_floats()
@@ -311,6 +352,10 @@ def replay(
         on = onset_times(rec, twin)
         tg = applied_target(rec, twin)
         hist.append((on, tg, torque_history(on, tg, lag), sample_times(rec, twin)))
+    two = fast is not None and fast.fraction > 0.0
+    if two:
+        tauf0 = np.empty((W, 2))
+        hist_f = [torque_history(on, tg, fast.lag) for on, tg, _, _ in hist]
     t0 = np.empty(W)
     tau0 = np.empty((W, 2))
     tgt0 = np.empty((W, 2))
@@ -325,6 +370,10 @@ def replay(
         t0[sel] = st[r, 0]
         a, b = torque_at(np.stack([t0[sel], t0[sel]], axis=1), on, tg, ton, lag)
         tau0[sel], tgt0[sel] = a, b
+        if two:
+            tauf0[sel] = torque_at(
+                np.stack([t0[sel], t0[sel]], axis=1), on, tg, hist_f[ri], fast.lag
+            )[0]
         s_t[sel] = st[r[:, None] + np.arange(1, L + 1)]
         cm = r[:, None] + np.arange(-K0, L)
         o_t[sel] = on[cm]
@@ -360,6 +409,9 @@ def replay(
         x[:, 2:] += velocity_offset
     tau = tau0.copy()
     tgt = tgt0.copy()
+    if two:
+        tauf = tauf0.copy()
+        alpha = fast.fraction
     q_out = np.full((W, L, 2), np.nan)
     v_out = np.full((W, L, 2), np.nan)
     wi = np.arange(W)
@@ -370,7 +422,20 @@ def replay(
             n_sub = max(1, math.ceil(hmax / h_max - 1e-9))
             hs = h / n_sub
             for _ in range(n_sub):
-                x, tau = lagged_rk4_step_array(p, x, tau, tgt, lag, hs)
+                if two:
+                    s0, sh, s1 = _stage_torques(tau, tgt, lag, hs)
+                    f0, fh, f1 = _stage_torques(tauf, tgt, fast.lag, hs)
+                    x = _rk4_stage_step(
+                        p,
+                        x,
+                        (1.0 - alpha) * s0 + alpha * f0,
+                        (1.0 - alpha) * sh + alpha * fh,
+                        (1.0 - alpha) * s1 + alpha * f1,
+                        hs,
+                    )
+                    tau, tauf = s1 * np.ones_like(tau), f1 * np.ones_like(tau)
+                else:
+                    x, tau = lagged_rk4_step_array(p, x, tau, tgt, lag, hs)
         kind = ev_k[:, k]
         for motor, s_kind, o_kind in ((0, _SAMPLE1, _ONSET1), (1, _SAMPLE2, _ONSET2)):
             on = kind == o_kind
@@ -403,6 +468,8 @@ PARAMETERS: dict[str, tuple[float, float, float]] = {
     "scale.I2": (0.5, 1.5, 0.05),
     "scale.mr1": (0.5, 1.5, 0.05),
     "scale.mr2": (0.5, 1.5, 0.05),
+    "fast.fraction": (0.0, 1.0, 0.1),
+    "fast.lag": (0.0, 0.01, 1.0e-3),
 }
 #: The base fit: friction and motor inertia, the effective delay and the lag.
 BASE_FIT: tuple[str, ...] = (
@@ -419,7 +486,10 @@ VARIANTS: dict[str, tuple[str, ...]] = {
     "base": BASE_FIT,
     "torque_scale": (*BASE_FIT, "torque_scale1", "torque_scale2"),
     "rigid_body": (*BASE_FIT, "scale.A", "scale.I2", "scale.mr1", "scale.mr2"),
+    "two_path": (*BASE_FIT, "fast.fraction", "fast.lag"),
 }
+#: Start values of the parameters a twin does not hold.
+_DEFAULTS = {"fast.fraction": 0.5, "fast.lag": 0.5e-3}
 
 
 def scaled_plant(plant: Mapping[str, float], scales: Mapping[str, float]) -> dict[str, float]:
@@ -469,6 +539,13 @@ def apply_values(
     )
 
 
+def fast_path(values: Mapping[str, float]) -> FastPath | None:
+    """The :class:`FastPath` of fit values that name one, else ``None``."""
+    if "fast.fraction" not in values:
+        return None
+    return FastPath(float(values["fast.fraction"]), float(values.get("fast.lag", 0.0)))
+
+
 def current_values(twin: TwinModel, names: Sequence[str]) -> np.ndarray:
     """The fit parameters' values in ``twin`` (scales read as 1)."""
     out = []
@@ -477,6 +554,8 @@ def current_values(twin: TwinModel, names: Sequence[str]) -> np.ndarray:
             out.append(effective_delay(twin))
         elif name.startswith("scale."):
             out.append(1.0)
+        elif name in _DEFAULTS:
+            out.append(_DEFAULTS[name])
         elif name.startswith("torque_scale"):
             out.append(twin.actuation.torque_scale[int(name[-1]) - 1])
         else:
@@ -489,6 +568,7 @@ class FitResult:
     """What :func:`fit` found."""
 
     twin: TwinModel
+    fast: FastPath | None
     names: tuple[str, ...]
     values: np.ndarray
     stderr: np.ndarray
@@ -506,6 +586,7 @@ def residuals(
     sets: Sequence[WindowSet],
     h_max: float = H_MAX,
     velocity_offsets: Sequence[np.ndarray] | None = None,
+    fast: FastPath | None = None,
 ) -> np.ndarray:
     """Angle residuals (prediction minus log) of every window row, flattened [rad].
 
@@ -515,7 +596,7 @@ def residuals(
     out = []
     for si, ws in enumerate(sets):
         off = None if velocity_offsets is None else velocity_offsets[si]
-        rp = replay(twin, ws, h_max=h_max, velocity_offset=off)
+        rp = replay(twin, ws, h_max=h_max, velocity_offset=off, fast=fast)
         out.append((rp.q - ws.q_meas).ravel())
     res = np.concatenate(out)
     return np.where(np.isfinite(res), res, 1.0)
@@ -581,8 +662,10 @@ def fit(
 
     def fun(z: np.ndarray) -> np.ndarray:
         theta, offs = split(z)
-        twin = apply_values(base, dict(zip(names, theta, strict=True)))
-        r = residuals(twin, sets, velocity_offsets=offs)
+        values = dict(zip(names, theta, strict=True))
+        r = residuals(
+            apply_values(base, values), sets, velocity_offsets=offs, fast=fast_path(values)
+        )
         count[0] += 1
         if progress is not None and count[0] % max(1, P + 2) == 1:
             vals = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, theta, strict=True))
@@ -626,10 +709,12 @@ def fit(
     )
     theta = sol.x[:P]
     stderr = _stderr(sol, P)
-    twin = apply_values(base, dict(zip(names, theta, strict=True)))
+    values = dict(zip(names, theta, strict=True))
+    twin = apply_values(base, values)
     fun_angles = sol.fun[: sol.fun.size - n_vel]
     return FitResult(
         twin=twin,
+        fast=fast_path(values),
         names=names,
         values=theta,
         stderr=stderr,
@@ -693,12 +778,19 @@ def horizon_rows(ws: WindowSet, horizons: Sequence[float]) -> list[int]:
     return out
 
 
+#: Windows whose start speed ``|dq1| + |dq2|`` is below this are "slow" (balancing,
+#: standstill) in the report; the others "moving" [rad/s].
+SLOW_SPEED = 1.0
+
+
 @dataclasses.dataclass(frozen=True)
 class PredictionError:
     """Open-loop errors of one twin on one window set at a few horizons.
 
     ``q_err`` and ``v_err`` are ``(W, len(horizons), 2)``: absolute angle error [rad] and
-    velocity error against the local-cubic velocity [rad/s], per joint.
+    velocity error against the local-cubic velocity [rad/s], per joint; ``curve`` is the
+    median angle error of every window row, ``(L, 2)``; ``moving`` marks the windows whose
+    start speed is at least :data:`SLOW_SPEED`.
     """
 
     name: str
@@ -706,36 +798,58 @@ class PredictionError:
     actual: tuple[float, ...]
     q_err: np.ndarray
     v_err: np.ndarray
+    curve: np.ndarray
+    moving: np.ndarray
+    row_dt: float
 
     def summary(self) -> dict[str, Any]:
-        """Median and quartiles per horizon and joint, JSON-ready."""
-        out: dict[str, Any] = {"name": self.name, "windows": int(self.q_err.shape[0])}
-        for hi, h in enumerate(self.horizons):
-            row: dict[str, Any] = {"actual_s": self.actual[hi]}
-            for label, arr in (("q", self.q_err), ("v", self.v_err)):
-                for j in range(2):
-                    a = arr[:, hi, j]
-                    a = a[np.isfinite(a)]
-                    row[f"{label}{j + 1}"] = [float(v) for v in np.percentile(a, [25, 50, 75])]
-            out[f"{h:g}"] = row
+        """Quartiles (25, 50, 75 %) per stratum, horizon and joint, JSON-ready."""
+        out: dict[str, Any] = {"name": self.name}
+        strata = {"all": np.ones_like(self.moving), "slow": ~self.moving, "moving": self.moving}
+        for label, mask in strata.items():
+            block: dict[str, Any] = {"windows": int(mask.sum())}
+            for hi, h in enumerate(self.horizons):
+                row: dict[str, Any] = {"actual_s": self.actual[hi]}
+                for name, arr in (("q", self.q_err), ("v", self.v_err)):
+                    for j in range(2):
+                        a = arr[mask, hi, j]
+                        a = a[np.isfinite(a)]
+                        row[f"{name}{j + 1}"] = (
+                            [float(v) for v in np.percentile(a, [25, 50, 75])] if a.size else []
+                        )
+                block[f"{h:g}"] = row
+            out[label] = block
         return out
+
+    def score(self, horizon_index: int, mask: np.ndarray | None = None) -> float:
+        """Median over windows of ``|e_q1| + |e_q2|`` at one horizon [rad]."""
+        e = self.q_err[:, horizon_index].sum(axis=1)
+        if mask is not None:
+            e = e[mask]
+        return float(np.nanmedian(e))
 
 
 def prediction_error(
-    twin: TwinModel, ws: WindowSet, horizons: Sequence[float], name: str | None = None
+    twin: TwinModel,
+    ws: WindowSet,
+    horizons: Sequence[float],
+    name: str | None = None,
+    fast: FastPath | None = None,
 ) -> PredictionError:
     """Open-loop angle and velocity errors of ``twin`` on ``ws`` at ``horizons`` [s]."""
     rows = horizon_rows(ws, horizons)
-    rp = replay(twin, ws)
+    rp = replay(twin, ws, fast=fast)
     dt = ws.records[0].dt
-    q_err = np.abs(rp.q[:, rows] - ws.q_meas[:, rows])
-    v_err = np.abs(rp.v[:, rows] - ws.v_meas[:, rows])
+    err = np.abs(rp.q - ws.q_meas)
     return PredictionError(
         name=name or twin.name,
         horizons=tuple(float(h) for h in horizons),
         actual=tuple(float((k + 1) * dt) for k in rows),
-        q_err=q_err,
-        v_err=v_err,
+        q_err=err[:, rows],
+        v_err=np.abs(rp.v[:, rows] - ws.v_meas[:, rows]),
+        curve=np.nanmedian(err, axis=0),
+        moving=np.abs(ws.x0[:, 2]) + np.abs(ws.x0[:, 3]) >= SLOW_SPEED,
+        row_dt=dt,
     )
 
 
@@ -745,12 +859,17 @@ def prediction_error(
 
 
 def reported_torque(
-    record: Record, delay: float, lag: float, scale: float | Sequence[float] = 1.0
+    record: Record,
+    delay: float,
+    lag: float,
+    scale: float | Sequence[float] = 1.0,
+    fast: FastPath | None = None,
 ) -> np.ndarray:
     """``(N, 2)`` a delayed first-order response of the command at the rows' sample times.
 
     ``delay`` is counted from the reply's angle sample to the onset (like ``E``), so the
-    reply to a command sees it only if ``delay < 0``. Row 0 is 0.
+    reply to a command sees it only if ``delay < 0``; ``fast`` mixes in a second path.
+    Row 0 is 0.
     """
     twin = TwinModel(
         actuation=Actuation(transport_delay=max(0.0, delay), lag=lag),
@@ -761,36 +880,48 @@ def reported_torque(
     ton = torque_history(on, tg, lag)
     st = sample_times(record, twin)
     tau, _ = torque_at(st, on, tg, ton, lag)
+    if fast is not None and fast.fraction > 0.0:
+        tf, _ = torque_at(st, on, tg, torque_history(on, tg, fast.lag), fast.lag)
+        tau = (1.0 - fast.fraction) * tau + fast.fraction * tf
     tau[0] = 0.0
     return tau
 
 
-def fit_reported_torque(records: Sequence[Record], motor: int) -> dict[str, float]:
-    """Delay, lag and gain of a first-order model of ``tau_meas`` (one motor, all rows >= 1)."""
+def fit_reported_torque(
+    records: Sequence[Record], motor: int, two_path: bool = False
+) -> dict[str, float]:
+    """Delay, lag and gain of a first-order model of ``tau_meas`` (one motor, rows >= 1).
+
+    ``two_path``: a fraction of each change arrives with a short lag of its own (``fast``
+    of :class:`FastPath`), the rest with ``lag``.
+    """
     from scipy.optimize import least_squares
 
     def fun(th: np.ndarray) -> np.ndarray:
         out = []
+        fast = FastPath(th[3], th[4]) if two_path else None
         for rec in records:
             s = [1.0, 1.0]
             s[motor] = th[2]
-            pred = reported_torque(rec, th[0], th[1], s)[1:, motor]
+            pred = reported_torque(rec, th[0], th[1], s, fast)[1:, motor]
             out.append(pred - rec.tau_meas[1:, motor])
         return np.concatenate(out)
 
-    sol = least_squares(
-        fun,
-        [1.0e-3, 3.0e-3, 1.0],
-        bounds=([-2.0e-3, 1.0e-5, 0.5], [0.02, 0.05, 1.5]),
-        x_scale=[1e-3, 1e-3, 0.05],
-        diff_step=1e-3,
-    )
-    return {
-        "delay": float(sol.x[0]),
-        "lag": float(sol.x[1]),
-        "gain": float(sol.x[2]),
-        "rms": float(np.sqrt(np.mean(sol.fun**2))),
-    }
+    x0 = [1.0e-3, 3.0e-3, 1.0]
+    lo = [-2.0e-3, 1.0e-5, 0.5]
+    hi = [0.02, 0.05, 1.5]
+    xs = [1e-3, 1e-3, 0.05]
+    if two_path:
+        x0 += [0.5, 0.5e-3]
+        lo += [0.0, 0.0]
+        hi += [1.0, 0.01]
+        xs += [0.1, 1e-3]
+    sol = least_squares(fun, x0, bounds=(lo, hi), x_scale=xs, diff_step=1e-3)
+    out = {"delay": float(sol.x[0]), "lag": float(sol.x[1]), "gain": float(sol.x[2])}
+    if two_path:
+        out.update(fast_fraction=float(sol.x[3]), fast_lag=float(sol.x[4]))
+    out["rms"] = float(np.sqrt(np.mean(sol.fun**2)))
+    return out
 
 
 def reported_torque_fir(records: Sequence[Record], motor: int, taps: int) -> np.ndarray:
@@ -847,6 +978,47 @@ def logged_counts(ws: WindowSet, quantum: float) -> np.ndarray:
     return backward_difference_counts(np.moveaxis(ws.q_meas, 1, 2), quantum)
 
 
+def standstill_report(
+    twin: TwinModel, records: Sequence[Record], speed: float = 0.3, length: int = 10
+) -> dict[int, dict[str, Any]]:
+    """The loop's backward-difference velocity near standstill: records against the twin.
+
+    Windows of ``length`` rows every 5 rows whose start velocity of joint ``j`` is below
+    ``speed`` [rad/s]; the twin replays each window open loop from the same state and its
+    angles are quantised as the driver does. Per joint and source: the step histogram
+    (counts per loop), reversals, the velocity's standard deviation and the angle's scatter
+    about a per-window quadratic [counts] (quantisation of a smooth motion alone gives at most
+    ``1/sqrt(12) = 0.29``).
+    """
+    q = twin.sensing.position_quantum
+    ws = make_windows(records, length, 5, twin, with_velocity=False)
+    rp = replay(twin, ws)
+    sim_q = quantise_array(rp.q, q)
+    period = float(np.median(np.concatenate([r.loop_periods() for r in records])))
+    s = np.arange(length) - 0.5 * (length - 1)
+    A = np.stack([np.ones(length), s, s * s], axis=1)
+    proj = A @ np.linalg.pinv(A)
+    out: dict[int, dict[str, Any]] = {}
+    for j in range(2):
+        still = np.abs(ws.x0[:, 2 + j]) < speed
+        block: dict[str, Any] = {"windows": int(still.sum())}
+        for key, qq in (("records", ws.q_meas), ("twin", sim_q)):
+            angles = qq[still, :, j] / q
+            counts = np.rint(np.diff(angles, axis=1)).astype(int)
+            h = step_histogram(counts)
+            h["velocity_std_rad_s"] = float(np.std(counts * q / period))
+            resid = angles - angles @ proj.T
+            h["angle_scatter_counts"] = float(np.sqrt(np.mean(resid**2)))
+            c = counts - counts.mean(axis=1, keepdims=True)
+            den = np.sum(c * c)
+            h["step_lag1_autocorrelation"] = (
+                float(np.sum(c[:, 1:] * c[:, :-1]) / den) if den > 0 else float("nan")
+            )
+            block[key] = h
+        out[j] = block
+    return out
+
+
 def loop_period_stats(records: Sequence[Record], late_factor: float = 1.1) -> dict[str, Any]:
     """Loop durations of runs with one nominal period: median, the late ones and their size."""
     dt = records[0].dt
@@ -875,3 +1047,321 @@ def loop_period_stats(records: Sequence[Record], late_factor: float = 1.1) -> di
 def plant_from_model(values: Mapping[str, float]) -> dict[str, float]:
     """The plant keys of an official ``model_parameters.yml`` (``tl1``/``tl2`` dropped)."""
     return {k: float(v) for k, v in values.items() if k in m.MODEL_KEYS and k not in ("tl1", "tl2")}
+
+
+def synthetic_record(
+    twin: TwinModel,
+    time: np.ndarray,
+    command: np.ndarray,
+    *,
+    x0: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    controller: str = "synthetic",
+    dt: float | None = None,
+) -> Record:
+    """A log as the loop would write it for ``twin`` driven open loop by ``command``.
+
+    The run starts at rest in ``x0`` with zero torque; the first ``4`` rows' commands must be
+    zero (they are the replay's look-back). Angles are integrated with the replay's physics,
+    read at the rows' sample times and quantised to ``twin.sensing.position_quantum``;
+    ``vel`` holds the loop's backward differences, ``tau_pert`` and ``tau_meas`` are zero.
+
+    Args:
+        twin: the truth.
+        time: ``(N,)`` row times as the loop logs them (``time[0] = 0``).
+        command: ``(N, 2)`` commands, within +-6 N m.
+        x0: the state at row ``4``'s sample time.
+        controller, dt: labels (``dt`` defaults to the median row step).
+    """
+    from pathlib import Path
+
+    time = np.asarray(time, dtype=float)
+    command = np.asarray(command, dtype=float)
+    n = time.shape[0]
+    back = 4
+    if np.any(command[:back] != 0.0):
+        raise ValueError("the first 4 commands of a synthetic log must be zero")
+    period = float(np.median(np.diff(time))) if dt is None else float(dt)
+    zeros = np.zeros((n, 2))
+    blank = Record(
+        robot="pendubot",
+        controller=controller,
+        experiment=0,
+        dt=period,
+        time=time,
+        pos=zeros,
+        vel=zeros,
+        tau_con=command,
+        tau_fric=zeros,
+        tau_meas=zeros,
+        tau_pert=zeros,
+        path=Path("<synthetic>"),
+    )
+    length = n - back - 1
+    ws = WindowSet(
+        records=(blank,),
+        run=np.zeros(1, dtype=int),
+        row=np.array([back]),
+        length=length,
+        back=back,
+        q_meas=np.zeros((1, length, 2)),
+        x0=np.asarray(x0, dtype=float)[None, :],
+        v_meas=np.full((1, length, 2), np.nan),
+        poly_rows=0,
+    )
+    rp = replay(twin, ws)
+    pos = np.empty((n, 2))
+    pos[: back + 1] = np.asarray(x0[:2])
+    pos[back + 1 :] = rp.q[0]
+    pos = quantise_array(pos, twin.sensing.position_quantum)
+    vel = np.zeros((n, 2))
+    vel[1:] = np.diff(pos, axis=0) / np.diff(time)[:, None]
+    return dataclasses.replace(blank, pos=pos, vel=vel)
+
+
+# ---------------------------------------------------------------------------
+# The experiment: records -> fit -> held-out report
+# ---------------------------------------------------------------------------
+
+#: One motor's command and reply on the CAN bus, assumed [s]: the upstream motor driver's
+#: README measured about 1500 send-reply exchanges per second with an ESD CAN-USB/2 (800
+#: with a PCAN-USB). The records do not fix it (module docstring); they bound it: in
+#: 99.8 % of the 2 ms loops both exchanges and the controller fit in 2 ms.
+ASSUMED_COMM_TIME = 0.67e-3
+#: Horizons of the report [s].
+HORIZONS: tuple[float, ...] = (0.02, 0.1, 0.25)
+#: Rows of the fitting and report windows, per controller: (fit L, fit stride, report L,
+#: report stride). AR-EAPO: 50 ms windows every 20 ms, 250 ms every 50 ms; MC-PILCO
+#: (30.3 ms rows): 4 rows every row, 9 rows every row.
+WINDOWS: dict[str, tuple[int, int, int, int]] = {
+    "ar_eapo": (25, 10, 125, 25),
+    "mcpilco": (4, 1, 9, 1),
+}
+#: Variants of the plant stage tested on the held-out runs, and the one of the timing stage.
+PLANT_FIT: tuple[str, ...] = ("plant.cf1", "plant.cf2", "plant.b1", "plant.b2", "plant.Ir")
+TIMING_FIT: tuple[str, ...] = ("delay", "actuation.lag")
+PLANT_VARIANTS: dict[str, tuple[str, ...]] = {
+    "torque_scale": ("torque_scale1", "torque_scale2"),
+    "rigid_body": ("scale.A", "scale.I2", "scale.mr1", "scale.mr2"),
+}
+#: A plant variant is adopted when it lowers the held-out score (median ``|e1| + |e2|`` at
+#: 100 ms) by this fraction on average over the strata (controller x slow/moving) and
+#: raises none by more than it.
+ADOPT_GAIN = 0.05
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """What :func:`calibrate` does (defaults: the committed twins)."""
+
+    robot: str = "pendubot"
+    controllers: tuple[str, ...] = ("ar_eapo", "mcpilco")
+    fit_runs: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
+    holdout_runs: tuple[int, ...] = (7, 8, 9, 10)
+    comm_time: float = ASSUMED_COMM_TIME
+    max_nfev: int = 25
+    per_run: bool = True
+    variants: tuple[str, ...] = ("torque_scale", "rigid_body")
+    two_path: bool = True
+    regimes: bool = True
+    stride_scale: int = 1
+    records_root: str | None = None
+
+
+def base_twin(settings: Settings) -> TwinModel:
+    """model_1.0 with the assumed bus timing (``measurement_delay = comm_time / 2``: the
+    reply's half of the exchange) and the ICRA 2025 velocity source."""
+    comm = settings.comm_time
+    return TwinModel(
+        name=f"{settings.robot} twin",
+        actuation=Actuation(transport_delay=comm / 2 + 1.0e-3, lag=2.0e-3),
+        sensing=dataclasses.replace(
+            TwinModel().sensing, measurement_delay=comm / 2, velocity="motor_estimate"
+        ),
+        timing=Timing(comm_time=comm),
+    )
+
+
+def _windows(records: Sequence[Record], twin: TwinModel, report: bool, scale: int) -> WindowSet:
+    lf, sf, lr, sr = WINDOWS[records[0].controller]
+    if report:
+        return make_windows(records, lr, sr * scale, twin)
+    return make_windows(records, lf, sf * scale, twin, with_velocity=False)
+
+
+def calibrate(
+    settings: Settings, progress: Callable[[str], None] = lambda line: None
+) -> dict[str, Any]:
+    """The whole experiment for one robot; returns the twin, the tables and the arrays.
+
+    1. Timing: ``E`` and the lag from the 2 ms runs (AR-EAPO) alone, with the plant's
+       friction and motor inertia, each window's start velocity free. The 30 ms rows
+       of MC-PILCO cannot separate a delay from a lag (``tests/test_twin_calibration.py``).
+    2. Plant: friction and motor inertia on the fitting runs of both controllers, the
+       timing fixed; the variants (torque scale, rigid-body scales) the same way.
+    3. Report on the held-out runs; adopt a variant only where it predicts better there.
+    4. Per-run fits (the timing on each AR-EAPO run, the plant on every run) give the
+       spread written as the twin's uncertainty.
+    """
+    from vimppi_controller.twin.records import load_records
+
+    s = settings
+    base = base_twin(s)
+    fit_recs = {c: load_records(s.robot, [c], s.fit_runs, s.records_root) for c in s.controllers}
+    ho_recs = {c: load_records(s.robot, [c], s.holdout_runs, s.records_root) for c in s.controllers}
+    fit_sets = {c: _windows(r, base, False, s.stride_scale) for c, r in fit_recs.items()}
+    ho_sets = {c: _windows(r, base, True, s.stride_scale) for c, r in ho_recs.items()}
+    progress(
+        f"{s.robot}: fitting windows "
+        + ", ".join(f"{c} {w.count}" for c, w in fit_sets.items())
+        + "; held-out windows "
+        + ", ".join(f"{c} {w.count}" for c, w in ho_sets.items())
+    )
+    timing_set = [fit_sets["ar_eapo"]] if "ar_eapo" in fit_sets else list(fit_sets.values())
+    fits: dict[str, FitResult] = {}
+
+    def run_fit(label: str, start: TwinModel, sets: list[WindowSet], names: Sequence[str]):
+        progress(f"{s.robot}: fit {label} ({', '.join(names)})")
+        res = fit(start, sets, names, max_nfev=s.max_nfev, progress=progress)
+        progress(f"{s.robot}: {label}: rms {res.rms:.3e} rad, {res.nfev} evaluations")
+        fits[label] = res
+        return res
+
+    timing = run_fit("timing", base, timing_set, (*PLANT_FIT, *TIMING_FIT))
+    tv = {n: float(v) for n, v in timing.as_dict().items() if n in TIMING_FIT}
+    timed = apply_values(base, tv)
+    plant = run_fit("plant", timed, list(fit_sets.values()), PLANT_FIT)
+    chosen, chosen_name = plant, "plant"
+    for v in s.variants:
+        run_fit(f"plant+{v}", plant.twin, list(fit_sets.values()), (*PLANT_FIT, *PLANT_VARIANTS[v]))
+    if s.two_path:
+        run_fit("timing two-path", base, timing_set, VARIANTS["two_path"])
+    if s.regimes:
+        for label, want in (("slow", False), ("moving", True)):
+            sets = [
+                subset(w, (np.abs(w.x0[:, 2]) + np.abs(w.x0[:, 3]) >= SLOW_SPEED) == want)
+                for w in fit_sets.values()
+            ]
+            run_fit(f"plant|{label} windows", timed, sets, PLANT_FIT)
+
+    # -- the held-out report --------------------------------------------------------
+    from vimppi_controller.model import load_model_parameters
+    from vimppi_controller.twin.model import model_twin
+
+    models: dict[str, tuple[TwinModel, FastPath | None]] = {}
+    ref = reference_dir()
+    for key in ("1.0", "2.0", "3.0"):
+        path = ref / f"design_C.1_model_{key}_model_parameters.yml"
+        if path.is_file():
+            pl = plant_from_model(load_model_parameters(path))
+            models[f"model_{key}"] = (model_twin(pl, f"model_{key}", like=timed), None)
+            if key == "3.0":
+                com = dict(pl)
+                com["I1"] = pl["I1"] + pl["m1"] * pl["r1"] ** 2
+                com["I2"] = pl["I2"] + pl["m2"] * pl["r2"] ** 2
+                models["model_3.0, I as CoM inertia"] = (
+                    model_twin(com, "model_3.0 CoM", like=timed),
+                    None,
+                )
+    ideal = dataclasses.replace(
+        base,
+        actuation=Actuation(transport_delay=base.timing.comm_time - base.sensing.measurement_delay),
+    )
+    models["model_1.0, no delay or lag"] = (
+        dataclasses.replace(ideal, name="model_1.0 ideal"),
+        None,
+    )
+    for label, res in fits.items():
+        if label.startswith("plant"):
+            models[f"fit: {label}"] = (res.twin, None)
+    if "timing two-path" in fits:
+        tp = fits["timing two-path"]
+        tp_twin = apply_values(
+            plant.twin, {n: v for n, v in tp.as_dict().items() if n in TIMING_FIT}
+        )
+        models["fit: plant, two-path timing"] = (tp_twin, tp.fast)
+    errors: dict[str, dict[str, PredictionError]] = {}
+    for c, ws in ho_sets.items():
+        hz = (
+            HORIZONS
+            if c == "ar_eapo"
+            else tuple((k + 1) * ws.records[0].dt for k in horizon_rows(ws, HORIZONS))
+        )
+        errors[c] = {
+            name: prediction_error(tw, ws, hz, name=name, fast=fp)
+            for name, (tw, fp) in models.items()
+        }
+        progress(f"{s.robot}: held-out errors on {c} done")
+
+    def stratum_scores(name: str) -> list[float]:
+        out = []
+        for c in errors:
+            pe = errors[c][name]
+            out += [pe.score(1, ~pe.moving), pe.score(1, pe.moving)]
+        return out
+
+    ref_scores = np.array(stratum_scores("fit: plant"))
+    adoption: dict[str, dict[str, Any]] = {}
+    best = math.log(1 - ADOPT_GAIN)
+    for v in s.variants:
+        ratio = np.array(stratum_scores(f"fit: plant+{v}")) / ref_scores
+        gain = float(np.mean(np.log(ratio)))
+        ok = bool(gain < math.log(1 - ADOPT_GAIN) and ratio.max() < 1 + ADOPT_GAIN)
+        adoption[v] = {"ratios": [float(r) for r in ratio], "mean_log_ratio": gain, "adopted": ok}
+        if ok and gain < best:
+            chosen, chosen_name, best = fits[f"plant+{v}"], f"plant+{v}", gain
+
+    # -- per-run spread -------------------------------------------------------------
+    per_run: dict[str, list[dict[str, float]]] = {"timing": [], "plant": []}
+    if s.per_run:
+        for rec in fit_recs.get("ar_eapo", []):
+            ws = _windows([rec], base, False, s.stride_scale)
+            r = fit(timing.twin, [ws], (*PLANT_FIT, *TIMING_FIT), max_nfev=s.max_nfev)
+            per_run["timing"].append({"run": rec.name, **r.as_dict()})
+            progress(f"{s.robot}: per-run timing {rec.name}: " + _fmt(r.as_dict()))
+        names = chosen.names
+        for recs in fit_recs.values():
+            for rec in recs:
+                ws = _windows([rec], base, False, s.stride_scale)
+                r = fit(chosen.twin, [ws], names, max_nfev=s.max_nfev)
+                per_run["plant"].append({"run": rec.name, **r.as_dict()})
+                progress(f"{s.robot}: per-run plant {rec.name}: " + _fmt(r.as_dict()))
+    sigma: dict[str, float] = {}
+    for key, group in (("timing", TIMING_FIT), ("plant", chosen.names)):
+        rows = per_run[key]
+        if len(rows) >= 2:
+            for n in group:
+                if n in rows[0]:
+                    sigma[n] = float(np.std([r[n] for r in rows], ddof=1))
+    uncertainty = {}
+    for n, v in sigma.items():
+        if n == "delay":
+            uncertainty["actuation.transport_delay"] = v
+        elif n.startswith(("plant.", "actuation.")):
+            uncertainty[n] = v
+    twin = dataclasses.replace(
+        chosen.twin, name=f"{s.robot} twin (IROS 2024 records)", uncertainty=uncertainty
+    )
+    return {
+        "settings": dataclasses.asdict(s),
+        "twin": twin,
+        "chosen": chosen_name,
+        "fits": fits,
+        "adoption": adoption,
+        "per_run": per_run,
+        "sigma": sigma,
+        "errors": errors,
+        "holdout_sets": ho_sets,
+        "fit_records": fit_recs,
+        "holdout_records": ho_recs,
+    }
+
+
+def _fmt(values: Mapping[str, float]) -> str:
+    return ", ".join(f"{k}={v:.4g}" for k, v in values.items())
+
+
+def reference_dir() -> Any:
+    """``../shared/reference`` beside the checkout (the official model files)."""
+    from vimppi_controller.twin.records import RECORDS_DIR
+
+    return RECORDS_DIR.parent

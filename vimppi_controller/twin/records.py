@@ -254,3 +254,39 @@ def load_icra2025_scores(
     if not out:
         raise RecordsMissingError(f"no ICRA 2025 scores under {folder}")
     return out
+
+
+def on_grid(values: np.ndarray, quantum: float, tol: float = 1e-6) -> float:
+    """Fraction of ``values`` on the driver grid ``quantum (k + 1/2)`` (within ``tol`` counts)."""
+    c = np.asarray(values, dtype=float) / quantum - 0.5
+    return float(np.mean(np.abs(c - np.rint(c)) < tol))
+
+
+def grid_report(records: Sequence[Record]) -> dict[str, float]:
+    """How the logged values sit on the AK80-6 driver grids (README of the records).
+
+    Angles on ``25/65535`` rad, torques on ``24/4095`` N m, row 0's motor velocity on
+    ``45/4095`` rad/s (and on every third code of it), and the smallest angle step.
+    """
+    from vimppi_controller.twin.model import POSITION_QUANTUM, VELOCITY_QUANTUM
+
+    pos = np.concatenate([r.pos.ravel() for r in records])
+    tau = np.concatenate([r.tau_meas.ravel() for r in records])
+    v0 = np.array([r.vel[0] for r in records])
+    steps = np.concatenate([np.abs(np.diff(r.pos, axis=0)).ravel() for r in records])
+    codes = v0[:, 0] / VELOCITY_QUANTUM - 0.5  # motor 1 (motor 2 always reads code -1)
+    return {
+        "runs": len(records),
+        "angle_on_grid": on_grid(pos, POSITION_QUANTUM),
+        "smallest_angle_step_counts": float(steps[steps > 0].min() / POSITION_QUANTUM),
+        "torque_on_grid": on_grid(tau, TORQUE_QUANTUM),
+        "velocity_row0_on_grid": on_grid(v0, VELOCITY_QUANTUM),
+        "velocity_row0_motor1_codes_multiple_of_3": float(np.mean(np.rint(codes) % 3 == 0)),
+        "velocity_row0_motor1_std": float(np.std(v0[:, 0])),
+        "velocity_row0_motor1_max_abs": float(np.abs(v0[:, 0]).max()),
+        "velocity_row0_motor2_values": sorted({float(round(v, 6)) for v in v0[:, 1]}),
+    }
+
+
+#: The driver's torque grid: 12 bits over +-12 N m (every logged ``tau_meas``).
+TORQUE_QUANTUM = 24.0 / 4095.0
