@@ -14,6 +14,7 @@ refused unless ``--force``. The fit uses the logs only: never scores or uptimes.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as _dt
 import json
 import shlex
@@ -27,12 +28,11 @@ if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from vimppi_controller.twin import calibration as cal  # noqa: E402
-from vimppi_controller.twin import records as rec  # noqa: E402
-from vimppi_controller.twin.model import POSITION_QUANTUM  # noqa: E402
+from vimppi_controller.twin import calibration as cal
+from vimppi_controller.twin import records as rec
 
 ROOT = Path(__file__).resolve().parents[1]
 OUTPUTS = ("summary.md", "summary.json", "command.txt", "prediction_error.png",
@@ -63,8 +63,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def log(line: str, _t0: list[float] = [time.time()]) -> None:  # noqa: B006
-    print(f"[{time.time() - _t0[0]:7.1f} s] {line}", file=sys.stderr, flush=True)
+T0 = time.time()
+
+
+def log(line: str) -> None:
+    """Progress on stderr, with the seconds since the start."""
+    print(f"[{time.time() - T0:7.1f} s] {line}", file=sys.stderr, flush=True)
 
 
 # -- tables ---------------------------------------------------------------------------
@@ -180,11 +184,14 @@ def plot_torque(record: rec.Record, twin, path: Path) -> None:
 
 
 def plot_standstill(hist: dict, path: Path) -> None:
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     ks = [str(k) for k in range(-3, 4)]
     for j, ax in enumerate(axes):
-        for off, (label, h) in zip((-0.2, 0.2), hist[j].items(), strict=True):
-            ax.bar(np.arange(7) + off, [h[k] for k in ks], width=0.4, label=label)
+        items = [(k, v) for k, v in hist[j].items() if k != "windows"]
+        width = 0.8 / len(items)
+        for i, (label, h) in enumerate(items):
+            off = (i - 0.5 * (len(items) - 1)) * width
+            ax.bar(np.arange(7) + off, [h[k] for k in ks], width=width, label=label)
         ax.set_xticks(range(7), ks)
         ax.set(xlabel="angle step per loop [counts of 3.8e-4 rad]", ylabel="fraction", yscale="log")
         ax.set_title(f"joint {j + 1}, near standstill (held-out AR-EAPO)")
@@ -232,7 +239,8 @@ def yaml_source(robot: str, result: dict, settings: cal.Settings, command: str) 
         "command": command,
         "date": _dt.date.today().isoformat(),
         "fit": result["chosen"],
-        "timing_from": "AR-EAPO runs (2 ms rows); MC-PILCO's 30 ms rows cannot separate delay and lag",
+        "timing_from": "AR-EAPO runs (2 ms rows); MC-PILCO's 30 ms rows cannot separate "
+        "delay and lag",
         "effective_delay_s": float(cal.effective_delay(result["twin"])),
         "timing_note": "the logs fix only E = transport_delay + measurement_delay - comm_time; "
         "comm_time is assumed (motor driver README, ESD CAN-USB/2) and measurement_delay = "
@@ -262,9 +270,8 @@ def param_rows(result: dict) -> list[str]:
     for n in (*chosen.names, *cal.TIMING_FIT):
         v = cal.current_values(twin, [n])[0]
         ref = cal.current_values(m1, [n])[0] if n != "delay" else float("nan")
-        lines.append(
-            f"| {n} | {v:.4g} | {sig.get(n, float('nan')):.2g} | {ge.get(n, float('nan')):.2g} | {ref:.4g} |"
-        )
+        sd, se = sig.get(n, float("nan")), ge.get(n, float("nan"))
+        lines.append(f"| {n} | {v:.4g} | {sd:.2g} | {se:.2g} | {ref:.4g} |")
     return lines
 
 
@@ -313,15 +320,15 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
         "",
     ]
     for c, errs in result["errors"].items():
-        L += [f"### {c}, angles, all windows", ""] + error_table(errs, "all", "q")
-        L += [f"### {c}, velocities, all windows", ""] + error_table(errs, "all", "v")
+        L += [f"### {c}, angles, all windows", "", *error_table(errs, "all", "q")]
+        L += [f"### {c}, velocities, all windows", "", *error_table(errs, "all", "v")]
     L += [
         "### By regime: median |e1| + |e2| at the middle horizon [mrad]",
         "",
         f"slow: start speed |dq1| + |dq2| < {cal.SLOW_SPEED} rad/s (balancing, standstill).",
         "",
     ]
-    L += strata_table(result["errors"]) + [""]
+    L += [*strata_table(result["errors"]), ""]
     L += [
         "## Torque the motors report (tau_meas)",
         "",
@@ -338,7 +345,7 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
             )
     L += ["", "## Velocity near standstill (held-out AR-EAPO, |dq_j| < 0.3 rad/s)", ""]
     for j, h in extra["standstill"].items():
-        for key in ("records", "twin"):
+        for key in (k for k in h if k != "windows"):
             d = h[key]
             L.append(
                 f"- joint {j + 1} {key} ({h['windows']} windows): steps -1/0/+1 "
@@ -349,16 +356,24 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
                 f"{d['velocity_std_rad_s']:.3f} rad/s, angle scatter about a 20 ms quadratic "
                 f"{d['angle_scatter_counts']:.2f} counts"
             )
+    L += [
+        "",
+        "`twin+noise<s>`: the twin with white Gaussian angle noise of s counts added before "
+        "the quantiser, a candidate for the dither the records show (the IROS 2024 loop's "
+        "velocity is the backward difference of these angles).",
+    ]
     g = extra["grids"]
     L += [
         "",
         "## Grids and the motors' own velocity (all 20 runs)",
         "",
         f"- angles on the 25/65535 rad grid: {g['angle_on_grid']:.3f}; smallest step "
-        f"{g['smallest_angle_step_counts']:.3f} counts; torques on 24/4095 N m: {g['torque_on_grid']:.3f}",
+        f"{g['smallest_angle_step_counts']:.3f} counts; torques on 24/4095 N m: "
+        f"{g['torque_on_grid']:.3f}",
         f"- row 0 motor velocity on 45/4095 rad/s: {g['velocity_row0_on_grid']:.3f}; motor 1's "
         f"codes on every third step: {g['velocity_row0_motor1_codes_multiple_of_3']:.3f}; motor 1 "
-        f"at standstill sd {g['velocity_row0_motor1_std']:.3f} rad/s (max {g['velocity_row0_motor1_max_abs']:.3f}); "
+        f"at standstill sd {g['velocity_row0_motor1_std']:.3f} rad/s (max "
+        f"{g['velocity_row0_motor1_max_abs']:.3f}); "
         f"motor 2 reads {g['velocity_row0_motor2_values']}",
         "",
         "## Loop periods (all 10 runs)",
@@ -366,12 +381,32 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
     ]
     for c, st in extra["loops"].items():
         L.append(
-            f"- {c}: median {1e3 * st['median_s']:.4f} ms, late (> 1.1 dt) {100 * st['late_fraction']:.2f} % "
+            f"- {c}: median {1e3 * st['median_s']:.4f} ms, late (> 1.1 dt) "
+            f"{100 * st['late_fraction']:.2f} % "
             f"({100 * st['late_fraction_after_first_5']:.2f} % after the first 5 loops, "
             f"{100 * st['first_5_late_fraction']:.0f} % of the first 5), late excess quartiles "
-            f"{[round(1e3 * v, 2) for v in st['late_excess_quartiles_s']]} ms, max {1e3 * st['max_s']:.2f} ms"
+            f"{[round(1e3 * v, 2) for v in st['late_excess_quartiles_s']]} ms, "
+            f"max {1e3 * st['max_s']:.2f} ms"
         )
     L += [
+        "",
+        "## What the records cannot decide",
+        "",
+        "- `comm_time`, `measurement_delay` and `transport_delay` apart: the motion fixes "
+        "only E (above); `comm_time` is the assumed value in the YAML, `measurement_delay` "
+        "half of it. The controller's own computing time is not logged either.",
+        "- One first-order actuation for all regimes: `tau_meas` (the driver's current "
+        "estimate) lags the command by a first-order 8-10 ms (about 40 % within one 2 ms "
+        "loop), the joint motion says the torque acts within about a millisecond; which "
+        "part of `tau_meas`'s lag is its own filter is not in the logs.",
+        "- Friction below about 1 rad/s: the Coulomb model `cf atan(100 dq)` cannot fit "
+        "the slow (balancing) and the moving windows with one set of values (the "
+        "`plant|slow windows` and `plant|moving windows` rows).",
+        "- The motors' velocity estimate (ICRA 2025): the records hold one reading per run, "
+        "at standstill before the loop; its behaviour in motion, its filter and its delay "
+        "are not recorded.",
+        "- Masses and lengths apart: only the base parameters (`scale.*`) are identifiable.",
+        "- Whether the ICRA 2025 robot (a year later) had the same friction.",
         "",
         "Plots: `prediction_error.png`, `residuals.png`, `torque_response.png`, "
         "`standstill_velocity.png`.",
@@ -420,7 +455,8 @@ def main(argv: list[str] | None = None) -> int:
         ]
         if taken and not args.force:
             print(
-                f"outputs exist ({', '.join(map(str, taken[:3]))} ...): pass --force to replace them",
+                f"outputs exist ({', '.join(map(str, taken[:3]))} ...): "
+                "pass --force to replace them",
                 file=sys.stderr,
             )
             return 2
@@ -428,7 +464,8 @@ def main(argv: list[str] | None = None) -> int:
     for robot in robots:
         settings = cal.Settings(
             robot=robot, fit_runs=args.fit_runs, holdout_runs=args.holdout_runs,
-            max_nfev=4 if args.quick else args.max_nfev, per_run=not (args.no_per_run or args.quick),
+            max_nfev=4 if args.quick else args.max_nfev,
+            per_run=not (args.no_per_run or args.quick),
             variants=() if args.quick else cal.Settings().variants, two_path=not args.quick,
             regimes=not args.quick,
             stride_scale=4 if args.quick else 1, records_root=args.records,
@@ -436,9 +473,7 @@ def main(argv: list[str] | None = None) -> int:
         result = cal.calibrate(settings, log)
         extra = analyses(robot, result, args.records)
         twin = result["twin"]
-        twin = type(twin)(
-            **{**twin.__dict__, "source": yaml_source(robot, result, settings, command)}
-        )
+        twin = dataclasses.replace(twin, source=yaml_source(robot, result, settings, command))
         out = out_root / robot
         out.mkdir(parents=True, exist_ok=True)
         twin.save(cfg_dir / f"{robot}.yaml", force=args.force)
@@ -452,10 +487,7 @@ def main(argv: list[str] | None = None) -> int:
         if result["holdout_records"].get("ar_eapo"):
             plot_torque(result["holdout_records"]["ar_eapo"][0], twin, out / "torque_response.png")
         if extra["standstill"]:
-            plot_standstill(
-                {j: {k: h[k] for k in ("records", "twin")} for j, h in extra["standstill"].items()},
-                out / "standstill_velocity.png",
-            )
+            plot_standstill(extra["standstill"], out / "standstill_velocity.png")
         log(f"{robot}: wrote {cfg_dir / f'{robot}.yaml'} and {out}/")
     return 0
 

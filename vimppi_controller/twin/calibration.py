@@ -979,7 +979,12 @@ def logged_counts(ws: WindowSet, quantum: float) -> np.ndarray:
 
 
 def standstill_report(
-    twin: TwinModel, records: Sequence[Record], speed: float = 0.3, length: int = 10
+    twin: TwinModel,
+    records: Sequence[Record],
+    speed: float = 0.3,
+    length: int = 10,
+    noise: Sequence[float] = (0.2, 0.35, 0.5),
+    seed: int = 0,
 ) -> dict[int, dict[str, Any]]:
     """The loop's backward-difference velocity near standstill: records against the twin.
 
@@ -988,7 +993,9 @@ def standstill_report(
     angles are quantised as the driver does. Per joint and source: the step histogram
     (counts per loop), reversals, the velocity's standard deviation and the angle's scatter
     about a per-window quadratic [counts] (quantisation of a smooth motion alone gives at most
-    ``1/sqrt(12) = 0.29``).
+    ``1/sqrt(12) = 0.29``). ``noise``: the twin again with white Gaussian angle noise of
+    that many counts added before the quantiser (``twin+noise<sigma>``), a candidate for
+    what the records show and the twin lacks.
     """
     q = twin.sensing.position_quantum
     ws = make_windows(records, length, 5, twin, with_velocity=False)
@@ -1002,7 +1009,12 @@ def standstill_report(
     for j in range(2):
         still = np.abs(ws.x0[:, 2 + j]) < speed
         block: dict[str, Any] = {"windows": int(still.sum())}
-        for key, qq in (("records", ws.q_meas), ("twin", sim_q)):
+        rng = np.random.default_rng(seed)
+        sources = [("records", ws.q_meas), ("twin", sim_q)]
+        for sigma in noise:
+            noisy = quantise_array(rp.q + sigma * q * rng.standard_normal(rp.q.shape), q)
+            sources.append((f"twin+noise{sigma:g}", noisy))
+        for key, qq in sources:
             angles = qq[still, :, j] / q
             counts = np.rint(np.diff(angles, axis=1)).astype(int)
             h = step_histogram(counts)
@@ -1273,6 +1285,8 @@ def calibrate(
     for label, res in fits.items():
         if label.startswith("plant"):
             models[f"fit: {label}"] = (res.twin, None)
+    # the timing stage's plant: friction and motor inertia as the 2 ms runs alone see them
+    models["fit: timing stage (AR-EAPO runs only)"] = (timing.twin, None)
     if "timing two-path" in fits:
         tp = fits["timing two-path"]
         tp_twin = apply_values(
