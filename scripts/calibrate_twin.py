@@ -212,6 +212,7 @@ def analyses(robot: str, result: dict, records_root: str | None) -> dict:
     }
     out: dict = {"loops": {c: cal.loop_period_stats(r) for c, r in allr.items()}}
     out["grids"] = rec.grid_report([r for rs in allr.values() for r in rs])
+    out["static_friction"] = {c: cal.static_friction(r, twin) for c, r in allr.items()}
     out["tau_meas"] = {}
     for c, rs in result["fit_records"].items():
         taps = 8 if c == "ar_eapo" else 3
@@ -226,6 +227,7 @@ def analyses(robot: str, result: dict, records_root: str | None) -> dict:
     ho = result["holdout_records"].get("ar_eapo")
     hist = cal.standstill_report(twin, ho) if ho else {}
     out["standstill"] = hist
+    out["cf"] = f"{twin.plant['cf1']:.3f} / {twin.plant['cf2']:.3f}"
     return out
 
 
@@ -273,6 +275,10 @@ def param_rows(result: dict) -> list[str]:
         sd, se = sig.get(n, float("nan")), ge.get(n, float("nan"))
         lines.append(f"| {n} | {v:.4g} | {sd:.2g} | {se:.2g} | {ref:.4g} |")
     return lines
+
+
+def twin_cf(extra: dict) -> str:
+    return extra.get("cf", "")
 
 
 def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path) -> None:
@@ -362,6 +368,16 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
         "the quantiser, a candidate for the dither the records show (the IROS 2024 loop's "
         "velocity is the backward difference of these angles).",
     ]
+    L += ["", "## Friction at rest (all 10 runs)", ""]
+    for c, sf in extra["static_friction"].items():
+        if sf["rows"]:
+            L.append(
+                f"- {c}: {sf['rows']} rows at rest; held torque |u + G| median "
+                f"{sf['quartiles'][0][1]:.3f} / {sf['quartiles'][1][1]:.3f} N m, 95 % "
+                f"{sf['p95'][0]:.3f} / {sf['p95'][1]:.3f}, max {sf['max'][0]:.3f} / "
+                f"{sf['max'][1]:.3f} (joint 1 / joint 2); the twin's Coulomb friction is "
+                f"{twin_cf(extra)} and zero at rest"
+            )
     g = extra["grids"]
     L += [
         "",
@@ -397,8 +413,9 @@ def write_summary(robot: str, result: dict, extra: dict, command: str, out: Path
         "half of it. The controller's own computing time is not logged either.",
         "- One first-order actuation for all regimes: `tau_meas` (the driver's current "
         "estimate) lags the command by a first-order 8-10 ms (about 40 % within one 2 ms "
-        "loop), the joint motion says the torque acts within about a millisecond; which "
-        "part of `tau_meas`'s lag is its own filter is not in the logs.",
+        "loop); the joint motion (the `timing` fit) says the torque follows faster; "
+        "which part of `tau_meas`'s lag is the driver's own filter is not in the logs, nor "
+        "whether the response has the two-speed shape (`timing two-path`).",
         "- Friction below about 1 rad/s: the Coulomb model `cf atan(100 dq)` cannot fit "
         "the slow (balancing) and the moving windows with one set of values (the "
         "`plant|slow windows` and `plant|moving windows` rows).",

@@ -3,8 +3,9 @@
 The experiment, in the order the code runs it:
 
 1. **Windows.** A window starts at a logged row ``r`` of a run and covers the next ``L``
-   rows. Its start state is the logged angle and a local cubic fit of the angles of rows
-   ``r - n ... r + n`` (each motor at its own sample time), evaluated at the start.
+   rows. Its start state is the value and slope, at motor 1's sample time of row ``r``, of a
+   least-squares cubic through the angles of rows ``r - n ... r + n`` (about 12 ms either
+   side; each motor at its own sample time).
 2. **Replay.** From that state the twin is integrated open loop with the logged commands
    (``tau_con`` clipped at 6 N m plus the perturbation entry the loop added), through the
    twin's actuation (each command starts to act ``transport_delay`` after its send, then the
@@ -13,7 +14,9 @@ The experiment, in the order the code runs it:
    history of the run. The predicted angles are read at each later row's sample times.
 3. **Fit.** ``scipy.optimize.least_squares`` on the angle residuals of all windows of the
    fitting runs (a soft-L1 loss, so the few windows where the motion diverges do not
-   dominate).
+   dominate), each window's start velocity a free correction to the cubic's (the cubic's
+   slope is biased where the torque jumps inside its span). :func:`calibrate` fits the
+   timing on the 2 ms runs and then the plant on all runs.
 4. **Report.** On held-out runs: the open-loop error of angle and velocity at fixed horizons.
 
 **Timing inside a loop** (as the hardware loop ``twin.loop`` runs it): loop ``k`` starts at
@@ -1029,6 +1032,45 @@ def standstill_report(
             block[key] = h
         out[j] = block
     return out
+
+
+def static_friction(
+    records: Sequence[Record], twin: TwinModel, still_s: float = 0.05
+) -> dict[str, Any]:
+    """The torque friction holds while a joint does not move: ``|B u + G(q)|`` at rest.
+
+    A row counts as at rest when both angles are unchanged (to the count) over the last
+    ``max(4, still_s / dt)`` rows; the applied torque is the mean command over that span
+    (the lag has settled) and ``G`` the twin's gravity. At rest ``C dq = 0``, so friction
+    balances this torque: its quartiles and maximum are a lower bound on the static friction
+    (the plant's ``cf atan(100 dq)`` is zero at rest and at most ``0.67 cf`` below the
+    encoder's resolution over that span).
+    """
+    p = twin.plant_params().as_floats()
+    held = []
+    for r in records:
+        k = max(4, round(still_s / r.dt))
+        u = r.command() * np.asarray(twin.actuation.torque_scale)
+        still = np.ones(r.rows, dtype=bool)
+        still[:k] = False
+        for o in range(1, k + 1):
+            still[o:] &= np.all(r.pos[o:] == r.pos[:-o], axis=1)
+        idx = np.where(still)[0]
+        idx = idx[idx >= k + 2]
+        if idx.size == 0:
+            continue
+        g1, g2 = m.gravity_terms(p, r.pos[idx, 0], r.pos[idx, 1], np)
+        ua = np.mean([u[idx - j] for j in range(2, k + 2)], axis=0)
+        held.append(np.stack([ua[:, 0] + g1, ua[:, 1] + g2], axis=1))
+    if not held:
+        return {"rows": 0}
+    h = np.abs(np.concatenate(held))
+    return {
+        "rows": int(h.shape[0]),
+        "quartiles": [[float(v) for v in np.percentile(h[:, j], [25, 50, 75])] for j in range(2)],
+        "p95": [float(v) for v in np.percentile(h, 95, axis=0)],
+        "max": [float(v) for v in h.max(axis=0)],
+    }
 
 
 def loop_period_stats(records: Sequence[Record], late_factor: float = 1.1) -> dict[str, Any]:
