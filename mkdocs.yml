@@ -60,6 +60,7 @@ nav:
       - Leaderboards and protocols: guides/leaderboards.md
       - The drop-in: guides/drop-in.md
       - Real hardware: guides/hardware.md
+      - The hardware twin: guides/twin.md
       - AR-EAPO policies and training: guides/ar-eapo.md
       - More than one machine: guides/cluster.md
   - Results: results/README.md
@@ -69,5 +70,6 @@ nav:
       - Planner core: reference/planner.md
       - Around the planner: reference/around.md
       - Harness: reference/harness.md
+      - Hardware twin: reference/twin.md
       - Leaderboards and tuning: reference/leaderboards.md
       - AR-EAPO policies: reference/ar_eapo.md
