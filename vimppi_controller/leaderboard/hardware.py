@@ -108,6 +108,25 @@ def markdown_lines(
     if "iros2024_hardware" in names:
         lines += [
             "",
+            "### RealAI score v2 (the IROS 2024 score: success-gated, of the recorded file)",
+            "",
+            "| controller | runs | successful swing-ups | best RealAI v2 | mean RealAI v2 "
+            "| swing-up time median [s] |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+        for name, items in runs.items():
+            v2 = [r.scores.get("v2") or {} for r in items]
+            if not v2 or not all(v2):
+                continue
+            score = [float(v["realai_score"]) for v in v2]
+            ok = sum(int(v["success"]) for v in v2)
+            times = [float(v["swingup_time"]) for v in v2 if v["success"]]
+            lines.append(
+                f"| {name} | {len(v2)} | {ok}/{len(v2)} | {max(score):.3f} "
+                f"| {np.mean(score):.3f} | {np.median(times) if times else float('nan'):.2f} |"
+            )
+        lines += [
+            "",
             "### The real robot at IROS 2024 (published, not run here)",
             "",
             "| entry | successful swing-ups | best RealAI v2 | mean RealAI v2 |",
