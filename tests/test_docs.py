@@ -90,8 +90,12 @@ def test_stage_table_follows_its_summary_files(tmp_path: Path) -> None:
         if row.get("ours", {}).get("summary") == summary
     ]
     assert len(rows) == 1
-    hardware = next(r for r in stages.load_stages() if r["robot"] == "pendubot" and "pending" in r)
-    hardware.pop("pending")
+    hardware = next(
+        r
+        for r in stages.load_stages()
+        if r["robot"] == "pendubot" and r["stage"].startswith("hardware")
+    )
+    hardware.pop("pending", None)
     hardware["ours"] = {
         "summary": "results/leaderboard_twin/pendubot/summary.csv",
         "row": "vimppi-robust",
