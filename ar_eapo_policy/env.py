@@ -48,6 +48,10 @@ GOAL = np.array([np.pi, 0.0, 0.0, 0.0])
 #: Index of the actuated joint per robot.
 ACTUATED_JOINT = {"pendubot": 0, "acrobot": 1}
 
+#: Episode schemes (``EnvConfig.scheme``); ``ar_eapo_policy.jax_env`` implements both,
+#: the NumPy environments below only ``official``.
+SCHEMES = ("official", "simulation_v3")
+
 
 @dataclass(frozen=True)
 class EnvConfig:
@@ -67,7 +71,15 @@ class EnvConfig:
         n_envs: number of parallel environments.
         norm_obs: wrap the environments in ``VecNormalize`` (observations only).
         vectorized: use ``SwingUpVecEnv`` (True) or ``DummyVecEnv`` of
-            ``SwingUpEnv`` (False).
+            ``SwingUpEnv`` (False); the stable-baselines3 trainer only.
+        scheme: how episodes start and end: ``official`` (the upstream training:
+            near rest, truncated after ``max_steps`` or at random) or
+            ``simulation_v3`` (the simulation stage's 60 s runs with their random
+            resets, see ``ar_eapo_policy.jax_env``; the JAX trainer only).
+        n_disturbances: resets per run (``simulation_v3``).
+        run_seconds: length of a run [s] (``simulation_v3``).
+        reset_length: the reset phase lasts until more than this has passed [s]
+            (``simulation_v3``).
     """
 
     robot: str = "pendubot"
@@ -83,8 +95,20 @@ class EnvConfig:
     n_envs: int = 64
     norm_obs: bool = True
     vectorized: bool = True
+    scheme: str = "official"
+    n_disturbances: int = 15
+    run_seconds: float = 60.0
+    reset_length: float = 0.2
 
     def __post_init__(self) -> None:
+        if self.scheme not in SCHEMES:
+            raise ValueError(
+                f"unknown env.scheme {self.scheme!r}: choose one of {', '.join(SCHEMES)}"
+            )
+        if self.n_disturbances < 0 or not self.run_seconds > 0 or not self.reset_length > 0:
+            raise ValueError(
+                "n_disturbances must be non-negative, run_seconds and reset_length positive"
+            )
         if self.robot not in ACTUATED_JOINT:
             check_robot(self.robot)
             raise ValueError(
@@ -359,6 +383,11 @@ def make_vec_env(cfg: EnvConfig, seed: int | None = None, training: bool = True)
     """The training environments: ``SwingUpVecEnv`` (or ``DummyVecEnv`` of
     monitored ``SwingUpEnv``), wrapped in ``VecNormalize`` (observations only,
     ``gamma`` 1) when ``cfg.norm_obs``."""
+    if cfg.scheme != "official":
+        raise ValueError(
+            f"env.scheme {cfg.scheme!r} is implemented by the JAX environment only: "
+            "train with trainer: jax (ar_eapo_policy.jax_env)"
+        )
     if cfg.vectorized:
         venv: VecEnv = SwingUpVecEnv(cfg, seed=seed)
     else:

@@ -5,6 +5,7 @@ The YAML file (``configs/ar_eapo_<robot>.yaml``) holds data only::
     total_timesteps: 5000000
     seed: 0
     checkpoint_every: 1000000    # env steps between checkpoints
+    trainer: jax                 # jax (ar_eapo_policy.jax_*) or sb3 (stable-baselines3)
     env: {robot: pendubot, dt: 0.01, ...}          # EnvConfig
     algorithm: {learning_rate: 5.0e-4, ...}         # AlgorithmConfig
     policy: {pi: [256, 256], vf: [512, 512], ...}   # PolicyConfig
@@ -19,7 +20,14 @@ Output folder layout (``train(config, out_dir)``)::
     progress.csv             one row per rollout
     learning_curve.png       mean reward per step and entropy over env steps
     checkpoints/model_<steps>_steps.zip + vec_normalize_<steps>_steps.pkl
+    checkpoints/trainer_<steps>_steps.npz   the JAX trainer's whole state (resume point)
     model.zip + vec_normalize_env.pkl    the final policy (SB3 zip, pickled VecNormalize)
+
+Two trainers run the same algorithm and write the same policy files:
+``trainer: jax`` (``ar_eapo_policy.jax_env``, ``jax_algorithm``, ``jax_training``:
+environment, rollout and update compiled together) and ``trainer: sb3`` (the
+stable-baselines3 ``AREAPO`` of ``ar_eapo_policy.algorithm`` on the NumPy
+environment of ``ar_eapo_policy.env``; ``env.scheme: official`` only).
 """
 
 from __future__ import annotations
@@ -63,7 +71,12 @@ PROGRESS_COLUMNS = (
     "value_loss",
     "clip_fraction",
     "approx_kl",
+    "up_fraction",
+    "entropy_value_loss",
+    "explained_variance",
 )
+#: The trainers (``TrainConfig.trainer``).
+TRAINERS = ("jax", "sb3")
 
 
 @dataclass(frozen=True)
@@ -73,6 +86,7 @@ class TrainConfig:
     total_timesteps: int = 5_000_000
     seed: int | None = 0
     checkpoint_every: int = 1_000_000
+    trainer: str = "jax"
     env: EnvConfig = field(default_factory=EnvConfig)
     algorithm: AlgorithmConfig = field(default_factory=AlgorithmConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
@@ -82,6 +96,15 @@ class TrainConfig:
             raise ValueError("total_timesteps must be at least 1")
         if self.checkpoint_every < 1:
             raise ValueError("checkpoint_every must be at least 1")
+        if self.trainer not in TRAINERS:
+            raise ValueError(
+                f"unknown trainer {self.trainer!r}: choose one of {', '.join(TRAINERS)}"
+            )
+        if self.trainer == "sb3" and self.env.scheme != "official":
+            raise ValueError(
+                f"env.scheme {self.env.scheme!r} needs trainer: jax (the stable-baselines3 "
+                "trainer's NumPy environment implements the official scheme only)"
+            )
         steps_per_rollout = self.env.n_envs * self.algorithm.n_steps
         if self.algorithm.batch_size > steps_per_rollout:
             raise ValueError(
@@ -94,6 +117,7 @@ class TrainConfig:
             "total_timesteps": self.total_timesteps,
             "seed": self.seed,
             "checkpoint_every": self.checkpoint_every,
+            "trainer": self.trainer,
             "env": self.env.to_dict(),
             "algorithm": self.algorithm.to_dict(),
             "policy": self.policy.to_dict(),
@@ -316,10 +340,17 @@ class TrainingMonitor(BaseCallback):
         model: AREAPO = self.model  # type: ignore[assignment]
         row = dict(self._pending)
         row["wall_time_s"] = self.wall_time()
-        for key in ("policy_loss", "value_loss", "clip_fraction", "approx_kl"):
+        for key in (
+            "policy_loss",
+            "value_loss",
+            "clip_fraction",
+            "approx_kl",
+            "entropy_value_loss",
+            "explained_variance",
+        ):
             row[key] = model.train_stats.get(key, np.nan)
         with self._csv_path.open("a", newline="") as f:
-            csv.writer(f).writerow([row[c] for c in PROGRESS_COLUMNS])
+            csv.writer(f).writerow([row.get(c, np.nan) for c in PROGRESS_COLUMNS])
         self._pending = None
 
     def save_checkpoint(self) -> None:
@@ -380,6 +411,14 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
 # ---------------------------------------------------------------------------
 
 
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except ValueError:
+        return False
+    return True
+
+
 def train(
     config: TrainConfig,
     out_dir: str | Path,
@@ -388,17 +427,24 @@ def train(
     force: bool = False,
     show_progress: bool = True,
     on_start: Any = None,
-) -> AREAPO:
+    log: Any = print,
+) -> Any:
     """Train AR-EAPO into ``out_dir`` (layout in the module docstring).
 
     ``resume``: a checkpoint or run folder (see ``resolve_resume``); the step
-    count, the averages and the normalisation statistics continue from it and
-    training goes on to ``config.total_timesteps``. Without ``resume`` an
-    existing, non-empty ``out_dir`` is refused unless ``force``.
-    ``on_start(monitor)`` is called before training starts: a script can keep
-    the ``TrainingMonitor`` to ``request_stop()`` it (for example on SIGINT);
+    count, the averages and the normalisation statistics (with the JAX trainer:
+    its whole state) continue from it and training goes on to
+    ``config.total_timesteps``. Without ``resume`` an existing, non-empty
+    ``out_dir`` is refused unless ``force`` (which deletes the old run's progress
+    log and checkpoints); resuming another run into a folder that holds a policy
+    is refused too. ``on_start(monitor)`` is called before training starts: a
+    script can keep the monitor to ``request_stop()`` it (for example on SIGINT);
     a stopped run saves its final policy and a checkpoint at the step reached,
-    from which ``resume`` continues.
+    from which ``resume`` continues. ``log``: where the JAX trainer's progress
+    lines go when ``show_progress`` is off (one a minute).
+
+    Returns the ``AREAPO`` model (``trainer: sb3``) or the ``JaxTrainer``; both
+    have ``num_timesteps``.
     """
     out = Path(out_dir)
     if resume is None and out.exists() and any(out.iterdir()) and not force:
@@ -406,12 +452,33 @@ def train(
             f"output folder {out} exists and is not empty: pass --force to overwrite it "
             "or --resume to continue a run"
         )
+    if (
+        resume is not None
+        and (out / MODEL_FILE).exists()
+        and not force
+        and not _inside(Path(resume), out)
+    ):
+        raise FileExistsError(
+            f"{out} holds a trained policy ({MODEL_FILE}) of another run than {resume}: "
+            "pass --force to overwrite it or choose another --out"
+        )
     out.mkdir(parents=True, exist_ok=True)
     if resume is None and force:
-        for stale in (out / "progress.csv",):
-            stale.unlink(missing_ok=True)
+        (out / "progress.csv").unlink(missing_ok=True)
+        ckpt = out / CHECKPOINT_DIR
+        if ckpt.is_dir():
+            for stale in ckpt.iterdir():
+                if stale.is_file():
+                    stale.unlink()
     save_config(config, out / "config.yaml")
+    if config.trainer == "jax":
+        return _train_jax(config, out, resume, show_progress, on_start, log)
+    return _train_sb3(config, out, resume, show_progress, on_start)
 
+
+def _train_sb3(
+    config: TrainConfig, out: Path, resume: Any, show_progress: bool, on_start: Any
+) -> AREAPO:
     venv = make_vec_env(config.env, seed=config.seed)
     wall_offset = 0.0
     if resume is not None:
@@ -426,11 +493,7 @@ def train(
             venv.training = True
         model = AREAPO.load(model_path, env=venv, device="cpu")
         wall_offset = float(getattr(model, "wall_time_s", 0.0))
-        if model.num_timesteps >= config.total_timesteps:
-            raise ConfigError(
-                f"checkpoint {model_path} already has {model.num_timesteps} steps, not fewer "
-                f"than total_timesteps {config.total_timesteps}: raise --total-steps"
-            )
+        _check_remaining(model.num_timesteps, config, model_path)
     else:
         model = AREAPO.from_config(venv, config.algorithm, config.policy, seed=config.seed)
 
@@ -451,6 +514,183 @@ def train(
         f"{monitor.wall_time() / 60:.1f} min",
     )
     return model
+
+
+def _check_remaining(steps: int, config: TrainConfig, source: Path) -> None:
+    if steps >= config.total_timesteps:
+        raise ConfigError(
+            f"checkpoint {source} already has {steps} steps, not fewer "
+            f"than total_timesteps {config.total_timesteps}: raise --total-steps"
+        )
+
+
+class StopFlag:
+    """What ``on_start`` receives from the JAX trainer: ``request_stop()`` ends the run
+    after the current iteration (it is then saved as usual)."""
+
+    def __init__(self) -> None:
+        self.stop_requested = False
+
+    def request_stop(self) -> None:
+        self.stop_requested = True
+
+
+def _resume_jax(trainer: Any, resume: str | Path) -> Path:
+    """Load the resume point into ``trainer``: the trainer state of the latest (or the
+    named) checkpoint, else the SB3 files. Returns the file used."""
+    from ar_eapo_policy.jax_training import latest_trainer_checkpoint, trainer_checkpoint_path
+
+    path = Path(resume)
+    npz: Path | None = None
+    if path.is_file() and path.suffix == ".npz":
+        npz = path
+    elif path.is_dir():
+        ckpt_dir = path / CHECKPOINT_DIR if (path / CHECKPOINT_DIR).is_dir() else path
+        npz = latest_trainer_checkpoint(ckpt_dir)
+    elif path.is_file() and (m := _CKPT_RE.search(path.name)):
+        candidate = trainer_checkpoint_path(path.parent, int(m.group(1)))
+        npz = candidate if candidate.is_file() else None
+    if npz is not None:
+        trainer.load_trainer_state(npz)
+        return npz
+    model_path, vec_path = resolve_resume(path)
+    if not vec_path.is_file():
+        raise FileNotFoundError(
+            f"cannot resume from {model_path}: its normalisation statistics {vec_path} are missing"
+        )
+    trainer.load_sb3(model_path, vec_path)
+    return model_path
+
+
+def _truncate_progress(csv_path: Path, steps: int) -> None:
+    """Drop rows past ``steps`` (written after the checkpoint a run resumes from)."""
+    if not csv_path.is_file():
+        return
+    with csv_path.open() as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    kept = [rows[0]] + [r for r in rows[1:] if r and float(r[0]) <= steps]
+    if len(kept) != len(rows):
+        with csv_path.open("w", newline="") as f:
+            csv.writer(f).writerows(kept)
+
+
+def _train_jax(
+    config: TrainConfig,
+    out: Path,
+    resume: Any,
+    show_progress: bool,
+    on_start: Any,
+    log: Any,
+) -> Any:
+    from collections import deque
+
+    from tqdm import tqdm
+
+    from ar_eapo_policy.jax_training import (
+        KEEP_TRAINER_CHECKPOINTS,
+        TRAINER_FILE_RE,
+        JaxTrainer,
+        trainer_checkpoint_path,
+    )
+
+    trainer = JaxTrainer(config)
+    if resume is not None:
+        source = _resume_jax(trainer, resume)
+        _check_remaining(trainer.num_timesteps, config, source)
+        if not show_progress:
+            log(f"resumed from {source} at {trainer.num_timesteps:,} steps")
+    csv_path = out / "progress.csv"
+    _truncate_progress(csv_path, trainer.num_timesteps)
+    if not csv_path.exists():
+        with csv_path.open("w", newline="") as f:
+            csv.writer(f).writerow(PROGRESS_COLUMNS)
+    stop = StopFlag()
+    if on_start is not None:
+        on_start(stop)
+
+    ckpt_dir = out / CHECKPOINT_DIR
+    every = config.checkpoint_every
+    t0 = time.time()
+
+    def wall() -> float:
+        return trainer.wall_offset + time.time() - t0
+
+    def checkpoint() -> None:
+        ckpt_dir.mkdir(exist_ok=True)
+        w = wall()
+        steps = trainer.num_timesteps
+        trainer.export_sb3(*checkpoint_paths(ckpt_dir, steps), w)
+        trainer.save_trainer_state(trainer_checkpoint_path(ckpt_dir, steps), w)
+        old = sorted(
+            (int(m.group(1)), p)
+            for p in ckpt_dir.glob("trainer_*_steps.npz")
+            if (m := TRAINER_FILE_RE.search(p.name))
+        )
+        for _, p in old[:-KEEP_TRAINER_CHECKPOINTS]:
+            p.unlink()
+
+    next_ckpt = (trainer.num_timesteps // every + 1) * every
+    episodes: deque[tuple[float, float]] = deque(maxlen=100)
+    bar = tqdm(
+        total=config.total_timesteps,
+        initial=trainer.num_timesteps,
+        unit="step",
+        unit_scale=True,
+        desc=f"AR-EAPO {config.env.robot}",
+        disable=not show_progress,
+        mininterval=5.0,
+    )
+    last_log = time.time()
+    start_steps = trainer.num_timesteps
+    if not show_progress:
+        log(f"compiling the iteration ({trainer.steps_per_iteration} steps per call)")
+    try:
+        while trainer.num_timesteps < config.total_timesteps and not stop.stop_requested:
+            metrics = trainer.step()
+            done = metrics["dones"]
+            returns = metrics["episode_returns"][done]
+            lengths = metrics["episode_lengths"][done]
+            episodes.extend(zip(returns.tolist(), lengths.tolist(), strict=True))
+            row = {k: v for k, v in metrics.items() if np.ndim(v) == 0}
+            row["steps"] = trainer.num_timesteps
+            row["wall_time_s"] = wall()
+            if episodes:
+                row["mean_episode_reward"] = float(np.mean([e[0] for e in episodes]))
+                row["mean_episode_length"] = float(np.mean([e[1] for e in episodes]))
+            with csv_path.open("a", newline="") as f:
+                csv.writer(f).writerow([row.get(c, np.nan) for c in PROGRESS_COLUMNS])
+            bar.update(trainer.num_timesteps - bar.n)
+            bar.set_postfix(
+                reward=f"{row['mean_reward']:.3f}", up=f"{row['up_fraction']:.2f}", refresh=False
+            )
+            if not show_progress and time.time() - last_log >= 60.0:
+                last_log = time.time()
+                rate = (trainer.num_timesteps - start_steps) / max(time.time() - t0, 1e-9)
+                eta = (config.total_timesteps - trainer.num_timesteps) / max(rate, 1e-9)
+                log(
+                    f"{trainer.num_timesteps:>11,} / {config.total_timesteps:,} steps "
+                    f"({100 * trainer.num_timesteps / config.total_timesteps:5.1f} %)  "
+                    f"{rate:7,.0f} steps/s  reward {row['mean_reward']:.4f}  "
+                    f"up {row['up_fraction']:.3f}  entropy {row['mean_entropy']:.3f}  "
+                    f"wall {wall() / 60:.1f} min  ETA {eta / 60:.1f} min"
+                )
+            if trainer.num_timesteps >= next_ckpt:
+                checkpoint()
+                next_ckpt = (trainer.num_timesteps // every + 1) * every
+    finally:
+        bar.close()
+    checkpoint()
+    trainer.export_sb3(out / MODEL_FILE, out / VEC_NORMALIZE_FILE, wall())
+    plot_learning_curve(
+        csv_path,
+        out / "learning_curve.png",
+        f"AR-EAPO {config.env.robot}: {trainer.num_timesteps:,} steps, {wall() / 60:.1f} min",
+    )
+    if not show_progress:
+        log(f"saved {out / MODEL_FILE} at {trainer.num_timesteps:,} steps, {wall() / 60:.1f} min")
+    return trainer
 
 
 # ---------------------------------------------------------------------------

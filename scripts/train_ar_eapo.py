@@ -1,4 +1,4 @@
-"""Train an AR-EAPO swing-up policy (pendubot or acrobot) with stable-baselines3.
+"""Train an AR-EAPO swing-up policy (pendubot or acrobot).
 
     python scripts/train_ar_eapo.py --config configs/ar_eapo_pendubot.yaml --out runs/pendubot
     vimppi-train-ar-eapo --config ar_eapo_pendubot --out runs/pendubot   # installed command
@@ -14,6 +14,17 @@ existing output folder is refused unless ``--force`` (start over) or
 Ctrl-C (SIGINT) or SIGTERM stops the run cleanly: the policy and a checkpoint
 are saved at the step reached, and ``--resume`` continues from there; a second
 Ctrl-C aborts at once.
+
+The config's ``trainer`` picks the implementation: ``jax`` (default; environment,
+rollout and update compiled together, ``checkpoints/trainer_<steps>_steps.npz``
+holds the whole state for an exact resume) or ``sb3`` (stable-baselines3).
+With ``--no-progress`` the run prints a progress line a minute instead of a bar
+(for a log file)::
+
+    nice -n 19 python scripts/train_ar_eapo.py --config ... --out runs/p --no-progress > runs/p.log 2>&1 &
+
+This script turns on JAX's float64 mode (the environment's physics run in float64,
+the networks in float32).
 """
 
 from __future__ import annotations
@@ -22,8 +33,10 @@ import argparse
 import dataclasses
 import signal
 import sys
+import time
 from pathlib import Path
 
+import jax
 import torch
 
 if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
@@ -46,7 +59,9 @@ def main(argv: list[str] | None = None) -> int:
         "--resume", default=None, help="checkpoint zip or run folder to continue from"
     )
     parser.add_argument("--force", action="store_true", help="overwrite a non-empty --out")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    parser.add_argument(
+        "--threads", type=int, default=1, help="torch threads of trainer: sb3 (default 1)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
 
@@ -55,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.threads < 1:
         parser.error(f"--threads must be at least 1, got {args.threads}")
     torch.set_num_threads(args.threads)
+    jax.config.update("jax_enable_x64", True)  # the JAX environment's physics in float64
     with exit_on_input_error(parser.prog):
         return _run(args)
 
@@ -80,6 +96,7 @@ def _run(args: argparse.Namespace) -> int:
         force=args.force,
         show_progress=not args.no_progress,
         on_start=install_stop_handlers,
+        log=lambda line: print(f"[{time.strftime('%Y-%m-%d %H:%M:%S')}] {line}", flush=True),
     )
     print(f"trained {model.num_timesteps} steps; policy saved in {Path(args.out) / 'model.zip'}")
     return 0

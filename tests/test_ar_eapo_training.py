@@ -40,12 +40,19 @@ torch.set_num_threads(1)
 
 
 def tiny_config(total: int = 256, **env_overrides) -> TrainConfig:
-    """A run of a few hundred steps with a tiny network."""
+    """A stable-baselines3 run of a few hundred steps with a tiny network (the JAX
+    trainer's tests are in test_ar_eapo_jax.py)."""
     env = EnvConfig(n_envs=4, **env_overrides)
     algo = AlgorithmConfig(n_steps=32, batch_size=64, n_epochs=2)
     policy = PolicyConfig(pi=(16, 16), vf=(16, 16))
     return TrainConfig(
-        total_timesteps=total, seed=3, checkpoint_every=128, env=env, algorithm=algo, policy=policy
+        total_timesteps=total,
+        seed=3,
+        checkpoint_every=128,
+        trainer="sb3",
+        env=env,
+        algorithm=algo,
+        policy=policy,
     )
 
 
