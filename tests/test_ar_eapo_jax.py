@@ -179,7 +179,7 @@ def test_simulation_v3_runs_have_the_protocols_resets():
 
 def test_official_scheme_starts_near_rest_and_truncates():
     cfg = EnvConfig(n_envs=64, max_steps=200, random_truncation_probability=0.01)
-    start, (_, (out, t, x, _)) = _play(cfg, 1000)
+    start, (_, (out, _, x, _)) = _play(cfg, 1000)
     assert np.max(np.abs(np.asarray(start.x))) < 0.06
     assert not out.perturbed.any()
     lengths = out.episode_length[out.done]
@@ -478,3 +478,43 @@ def test_stop_request_saves_a_resumable_checkpoint(tmp_path):
     assert trainer.num_timesteps == 0
     assert (out / "checkpoints" / "trainer_0_steps.npz").is_file()
     assert any("compiling" in line for line in lines)
+
+
+def test_benchmark_reports_both_trainers_and_variants(tmp_path):
+    import yaml
+    from conftest import load_script
+
+    bench = load_script("scripts/benchmark_ar_eapo_training.py", "bench_ar_eapo_training")
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump(tiny(128).to_dict()))
+    out = tmp_path / "bench.md"
+    code = bench.main(
+        ["--config", str(config), "--repeats", "1", "--iterations", "1", "--out", str(out),
+         "--variant", "wide:policy.vf=[32,32],algorithm.n_epochs=1"]
+    )  # fmt: skip
+    assert code == 0
+    report = out.read_text()
+    for row in ("| sb3 |", "| jax |", "| wide |"):
+        assert row in report
+    assert "vf [32, 32]" in report and "1 epochs" in report
+    assert "load average before" in report and "x today's" in report
+    with pytest.raises(ValueError, match="no config section"):
+        bench.override(tiny(), "nope.n_epochs=2")
+
+
+def test_train_script_runs_the_jax_trainer_and_logs_progress(tmp_path, capsys):
+    import yaml
+    from conftest import load_script
+
+    script = load_script("scripts/train_ar_eapo.py", "train_ar_eapo_jax")
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump(tiny(128, **V3).to_dict()))
+    out = tmp_path / "run"
+    assert script.main(["--config", str(config), "--out", str(out), "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "compiling the iteration" in text and "saved" in text
+    assert (out / "checkpoints" / "trainer_128_steps.npz").is_file()
+    with pytest.raises(SystemExit) as refused:
+        script.main(["--config", str(config), "--out", str(out), "--no-progress"])
+    assert refused.value.code == 2
+    assert "--force" in capsys.readouterr().err
