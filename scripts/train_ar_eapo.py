@@ -21,7 +21,8 @@ holds the whole state for an exact resume) or ``sb3`` (stable-baselines3).
 With ``--no-progress`` the run prints a progress line a minute instead of a bar
 (for a log file)::
 
-    nice -n 19 python scripts/train_ar_eapo.py --config ... --out runs/p --no-progress > runs/p.log 2>&1 &
+    nice -n 19 python scripts/train_ar_eapo.py --config configs/ar_eapo_pendubot_v3.yaml \
+        --out runs/pendubot --no-progress > runs/pendubot.log 2>&1 &
 
 This script turns on JAX's float64 mode (the environment's physics run in float64,
 the networks in float32).
