@@ -5,6 +5,10 @@
 # SPEC section 6), velocity scale 30 rad/s as the simulation stage runs the V3 policies.
 # Episodes: scheme simulation_v3 (60 s runs from rest with the protocol's 15 resets, each
 # reset a truncation), instead of the upstream start near rest with random truncation.
+# Critic [256, 256] instead of the official [512, 512]: measured on pendubot, the same reward
+# and uptime per environment step over the first 1.5 M steps (6 epochs both; fewer epochs
+# learn slower per step) at 2.5x the speed, the 512-wide critic being 80 % of the update's
+# arithmetic (results/ar_eapo_training/README.md, "Choosing the settings").
 total_timesteps: 50000000
 seed: 0
 checkpoint_every: 1000000
@@ -44,6 +48,6 @@ algorithm:
   use_advantage: true
 policy:
   pi: [256, 256]
-  vf: [512, 512]
+  vf: [256, 256]
   activation: relu
   log_std_init: 0.5

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import signal
 import sys
 import time
@@ -64,6 +65,11 @@ def main(argv: list[str] | None = None) -> int:
         "--threads", type=int, default=1, help="torch threads of trainer: sb3 (default 1)"
     )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.add_argument(
+        "--single-thread",
+        action="store_true",
+        help="one XLA compute thread (steadier where other jobs share the cores)",
+    )
     args = parser.parse_args(argv)
 
     if args.total_steps is not None and args.total_steps < 1:
@@ -71,6 +77,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.threads < 1:
         parser.error(f"--threads must be at least 1, got {args.threads}")
     torch.set_num_threads(args.threads)
+    if args.single_thread:  # read when JAX starts its CPU backend, which has not happened yet
+        os.environ["XLA_FLAGS"] = (
+            os.environ.get("XLA_FLAGS", "") + " --xla_cpu_multi_thread_eigen=false"
+        ).strip()
     jax.config.update("jax_enable_x64", True)  # the JAX environment's physics in float64
     with exit_on_input_error(parser.prog):
         return _run(args)
