@@ -518,3 +518,18 @@ def test_train_script_runs_the_jax_trainer_and_logs_progress(tmp_path, capsys):
         script.main(["--config", str(config), "--out", str(out), "--no-progress"])
     assert refused.value.code == 2
     assert "--force" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
+def test_v3_configs_hold_the_v3_policies_hyperparameters(robot):
+    from conftest import ROOT
+
+    cfg = load_config(ROOT / "configs" / f"ar_eapo_{robot}_v3.yaml")
+    assert (cfg.trainer, cfg.env.robot, cfg.env.scheme) == ("jax", robot, "simulation_v3")
+    assert (cfg.env.max_velocity, cfg.env.random_truncation_probability) == (30.0, 0.0)
+    a = cfg.algorithm
+    assert (a.tau, a.e_lambda, cfg.policy.log_std_init) == (1.0, 0.8, 0.5)  # the V3 zip's
+    assert (a.learning_rate, a.n_steps, a.batch_size, a.n_epochs) == (5e-4, 128, 1024, 6)
+    assert (a.gae_lambda, a.clip_range, a.vf_coef, a.max_grad_norm) == (0.8, 0.05, 0.25, 10.0)
+    assert (cfg.policy.pi, cfg.policy.vf) == ((256, 256), (256, 256))
+    assert cfg.total_timesteps == 50_000_000
