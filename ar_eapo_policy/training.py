@@ -165,6 +165,26 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
     return _build(TrainConfig, data, "")
 
 
+def shipped_training_configs() -> list[str]:
+    """Names of the shipped AR-EAPO training configs (``configs/ar_eapo_*.yaml``).
+
+    The controller configs that share the prefix (``ar_eapo_hardware_<robot>``, settings
+    of the ``ar-eapo-hardware`` controller) are left out: a training config sets
+    ``total_timesteps``.
+    """
+    out = []
+    for name in available_configs():
+        if not name.startswith("ar_eapo_"):
+            continue
+        try:
+            data = read_yaml_file(CONFIG_DIR / f"{name}.yaml")
+        except ConfigError:
+            continue
+        if isinstance(data, dict) and "total_timesteps" in data:
+            out.append(name)
+    return out
+
+
 def load_config(path: str | Path) -> TrainConfig:
     """Read and validate a training config: a YAML path, or a name in ``configs/``.
 
@@ -180,7 +200,7 @@ def load_config(path: str | Path) -> TrainConfig:
     ):
         path = CONFIG_DIR / f"{path.stem}.yaml"
     if not path.is_file():
-        shipped = ", ".join(n for n in available_configs() if n.startswith("ar_eapo_"))
+        shipped = ", ".join(shipped_training_configs())
         raise FileNotFoundError(
             f"AR-EAPO training config {path} does not exist: pass a YAML file or the name of "
             f"a shipped one ({shipped})"

@@ -149,7 +149,8 @@ def test_train_ar_eapo_malformed_and_misspelt(capsys, malformed_yaml, tmp_path):
     assert "unknown key(s) total_timestep" in line
     line = _main_error(capsys, "train_ar_eapo", "--config", "ar_eapo_nobody",
                        "--out", str(tmp_path / "train"))  # fmt: skip
-    assert "ar_eapo_acrobot, ar_eapo_pendubot" in line
+    assert "ar_eapo_acrobot, " in line and "ar_eapo_pendubot" in line
+    assert "ar_eapo_hardware" not in line  # controller configs are not training configs
     assert not (tmp_path / "train").exists()
 
 
