@@ -242,7 +242,7 @@ def reset_rows(run) -> np.ndarray:
 
 
 def test_icra_schedule_is_the_official_draw():
-    proto = icra2025_hardware(exact_twin(), period=0.002, t_final=60.0)
+    proto = icra2025_hardware(exact_twin(), period=0.002, latency=1e-4, t_final=60.0)
     run = proto.run(Recorder(), "pendubot", 3)
     rng = np.random.RandomState(3)
     states = rng.uniform(0.0, 2.0 * np.pi, (101, 4)) - np.pi
@@ -265,7 +265,7 @@ def test_icra_schedule_is_the_official_draw():
 
 
 def test_icra_reset_pid_gains_cap_and_gravity():
-    proto = icra2025_hardware(exact_twin(), period=0.002)
+    proto = icra2025_hardware(exact_twin(), period=0.002, latency=1e-4)
     rec = Recorder()
     run = proto.run(rec, "pendubot", 0)
     w = run.wrapper
@@ -291,7 +291,7 @@ def test_icra_reset_pid_gains_cap_and_gravity():
 
 def test_limit_resets_push_the_later_resets_back():
     twin = TwinModel(plant={"cf1": 0.0, "cf2": 0.0, "b1": 0.0, "b2": 0.0})
-    proto = icra2025_hardware(twin, period=0.002, t_final=20.0)
+    proto = icra2025_hardware(twin, period=0.002, latency=1e-4, t_final=20.0)
     run = proto.run(Recorder(u=(6.0, 0.0)), "pendubot", 1)
     w = run.wrapper
     assert "limit" in w.reset_causes
@@ -311,7 +311,7 @@ def test_limit_resets_push_the_later_resets_back():
 
 
 def test_the_passive_joint_is_held_to_half_a_newton_metre():
-    proto = icra2025_hardware(exact_twin(), period=0.002, t_final=3.0)
+    proto = icra2025_hardware(exact_twin(), period=0.002, latency=1e-4, t_final=3.0)
     run = proto.run(Recorder(u=(4.0, 2.0)), "pendubot", 0)
     L = run.loop
     free = ~reset_rows(run)
@@ -320,7 +320,7 @@ def test_the_passive_joint_is_held_to_half_a_newton_metre():
     ev = run.events()
     assert ev["rules_clipped_calls"] == np.count_nonzero(free)
     assert ev["passive_torque_max_nm"] == pytest.approx(0.5)
-    run = iros2024_hardware(exact_twin(), period=0.002, t_final=1.0).run(
+    run = iros2024_hardware(exact_twin(), period=0.002, latency=1e-4, t_final=1.0).run(
         Recorder(u=(0.3, -9.0)), "acrobot", 0
     )
     assert np.max(np.abs(run.loop.U_con[:, 0])) == pytest.approx(0.3)  # passive within 0.5
@@ -328,7 +328,7 @@ def test_the_passive_joint_is_held_to_half_a_newton_metre():
 
 
 def test_iros_pulses_are_added_to_the_sent_command():
-    proto = iros2024_hardware(exact_twin(), period=0.002)
+    proto = iros2024_hardware(exact_twin(), period=0.002, latency=1e-4)
     run = proto.run(Recorder(), "acrobot", 4)
     P = run.loop.U_pert
     info = run.pulses
