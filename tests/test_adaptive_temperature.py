@@ -200,7 +200,8 @@ def test_bad_values_say_what_is_valid(overrides, message):
 def test_default_dicts_have_no_new_keys():
     """Stored runs are fingerprinted by to_dict(): the new keys stay out at their defaults."""
     new = {"ess_target", "lambda_min", "lambda_max", "noise_knots", "noise_interpolation",
-           "noise_bank"}  # fmt: skip
+           "noise_bank", "velocity_bound", "velocity_bound_weight", "angle_bound",
+           "angle_bound_weight"}  # fmt: skip
     for robot in ("pendubot", "acrobot"):
         d = load_config(robot=robot).to_dict()
         assert not new & set(d["mppi"]) and "model_draws" not in d

@@ -76,3 +76,49 @@ def test_sum_rows_is_the_sum_over_the_rows(rows):
     got32 = np.asarray(costs.sum_rows(jnp.asarray(a, jnp.float32)))
     assert got32.dtype == np.float32
     np.testing.assert_allclose(got32, a.sum(0), rtol=1e-5, atol=1e-5 * max(rows, 1))
+
+
+def test_soft_bounds_charge_the_raw_excess_of_every_rollout_state():
+    # two rollouts of H = 3 states: one inside the bounds, one that winds link 2 past the
+    # angle bound and spins link 1 past the velocity bound (raw values: wrapping would
+    # hide the winding)
+    q1 = jnp.array([[np.pi, np.pi], [np.pi, np.pi + 0.5], [np.pi, np.pi]])
+    q2 = jnp.array([[0.0, 8.0], [0.0, 9.0], [0.0, -10.5]])
+    v1 = jnp.array([[1.0, 18.0], [-1.0, -21.0], [0.0, 0.0]])
+    v2 = jnp.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    xs = (q1, q2, v1, v2)
+    U = jnp.zeros((3, 2))
+    V = jnp.zeros((3, 2, 2))
+    base = params()
+    bounded = base._replace(bounds=(16.0, 100.0, 8.5, 100.0))
+    extra = np.asarray(costs.trajectory_cost(bounded, xs, U, V)) - np.asarray(
+        costs.trajectory_cost(base, xs, U, V)
+    )
+    expected = 100.0 * ((18 - 16) ** 2 + (21 - 16) ** 2 + (9 - 8.5) ** 2 + (10.5 - 8.5) ** 2)
+    np.testing.assert_allclose(extra, [0.0, expected], rtol=1e-5)
+    # a bound with weight 0 charges nothing; the weights scale their own terms
+    np.testing.assert_allclose(
+        np.asarray(costs.bound_cost((16.0, 100.0, 8.5, 0.0), xs)), [0.0, 100.0 * (4 + 25)],
+        rtol=1e-6,
+    )
+    np.testing.assert_allclose(
+        np.asarray(costs.bound_cost((16.0, 0.0, 8.5, 2.0), xs)), [0.0, 2.0 * (0.25 + 4)],
+        rtol=1e-6,
+    )
+
+
+def test_soft_bounds_config_is_checked_and_left_out_of_the_default_fingerprint():
+    from vimppi_controller.config import ConfigError, load_config
+    from vimppi_controller.controller import VIMPPIController
+
+    d = load_config(robot="pendubot").to_dict()["mppi"]
+    names = {"velocity_bound", "velocity_bound_weight", "angle_bound", "angle_bound_weight"}
+    assert not names & set(d)
+    on = ["samples=16", "horizon=4", "velocity_bound_weight=10.0", "velocity_bound=18.0"]
+    c = VIMPPIController(load_config(robot="pendubot", overrides=on))
+    assert tuple(float(b) for b in c.params.cost.bounds) == (18.0, 10.0, 0.0, 0.0)
+    assert VIMPPIController(load_config(robot="pendubot", overrides=on[:2])).params.cost.bounds == ()
+    with pytest.raises(ConfigError, match="mppi.angle_bound must be a finite number >= 0"):
+        load_config(robot="pendubot", overrides=["angle_bound=-1.0"])
+    with pytest.raises(ConfigError, match=r"mppi.velocity_bound_weight must be .* \(0: off\)"):
+        load_config(robot="pendubot", overrides=["velocity_bound_weight=-1.0"])

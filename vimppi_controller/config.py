@@ -103,6 +103,14 @@ class MPPIConfig:
         Q: stage weights on the world-frame error ``[q1, q1+q2, dq1, dq2]``.
         R: control weights on the sampled torques.
         P: terminal weights, scaled by ``terminal_coeff``.
+        velocity_bound, velocity_bound_weight, angle_bound, angle_bound_weight: soft
+            bounds on the rollouts' raw joint velocities [rad/s] and unwrapped joint
+            angles [rad] (``costs.bound_cost``): every rollout state adds ``weight *
+            max(|x| - bound, 0)^2`` per joint. Each bound is off while its weight is 0
+            (the default). The ICRA 2025 hardware loop resets the robot at ``|q| > 3.5 pi``
+            or ``|dq| > 20 rad/s``: a stiff velocity bound a little inside keeps the plans
+            clear of it, and a light angle bound near ``pi`` prefers the upright that
+            winds no joint (the loop's resets unwind a wound joint at speed).
         integrator: rollout integrator name (see ``integrators.INTEGRATORS``).
         newton_steps, newton_tol, newton_guess: variational integrator options.
         trig: ``poly`` (the rollouts' branch-free polynomial ``sin``/``cos``,
@@ -141,6 +149,10 @@ class MPPIConfig:
     R: tuple[float, float] = (0.1, 0.1)
     P: tuple[float, float, float, float] = (5.0, 5.0, 2.0, 2.0)
     terminal_coeff: float = 1.0e6
+    velocity_bound: float = 0.0
+    velocity_bound_weight: float = 0.0
+    angle_bound: float = 0.0
+    angle_bound_weight: float = 0.0
     integrator: str = "variational"
     newton_steps: int = 1
     newton_tol: float = 0.0
@@ -175,6 +187,14 @@ class MPPIConfig:
                 "mppi.ess_target must be 0 (off: the fixed lambda) or lie strictly between 1 "
                 f"and samples ({self.samples}), got {self.ess_target}"
             )
+        for name in ("velocity_bound", "angle_bound"):
+            value, weight = getattr(self, name), getattr(self, f"{name}_weight")
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"mppi.{name} must be a finite number >= 0, got {value}")
+            if not (math.isfinite(weight) and weight >= 0.0):
+                raise ConfigError(
+                    f"mppi.{name}_weight must be a finite number >= 0 (0: off), got {weight}"
+                )
         for name in ("sigma", "Q", "R", "P"):
             if any(v < 0 for v in getattr(self, name)):
                 raise ConfigError(f"mppi.{name} must be non-negative, got {getattr(self, name)}")
@@ -701,6 +721,10 @@ _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
         "noise_knots",
         "noise_interpolation",
         "noise_bank",
+        "velocity_bound",
+        "velocity_bound_weight",
+        "angle_bound",
+        "angle_bound_weight",
     ),
     "estimator": ("position_gain",),
 }

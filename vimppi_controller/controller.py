@@ -22,7 +22,13 @@ import numpy as np
 from vimppi_controller import compile_cache, costs, detectors, model, model_draws, warm_start
 from vimppi_controller.abstract_controller import AbstractController
 from vimppi_controller.compensation import FrictionCompensation
-from vimppi_controller.config import ConfigError, EstimatorConfig, VIMPPIConfig, load_config
+from vimppi_controller.config import (
+    ConfigError,
+    EstimatorConfig,
+    MPPIConfig,
+    VIMPPIConfig,
+    load_config,
+)
 from vimppi_controller.estimation import StateEstimator
 from vimppi_controller.identification import ModelIdentifier
 from vimppi_controller.mppi import (
@@ -147,6 +153,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                     terminal_coeff=m.terminal_coeff,
                     gamma=m.gamma,
                     inv_sigma2=inv_sigma2,
+                    bounds=_bounds(m),
                 ),
                 lam=m.lambda_,
                 sigma=sigma,
@@ -654,3 +661,10 @@ def make_vimppi_efficient(robot: str, *, config: str | None = None, **kw: Any) -
     (``results/tuning/<robot>_performance/``): a gentle swing-up, an LQR holding the top.
     """
     return build_vimppi(robot, "vimppi", config=config or f"{robot}_efficient", **kw)
+
+
+def _bounds(m: MPPIConfig) -> tuple[float, float, float, float] | tuple[()]:
+    """``CostParams.bounds`` of the config: ``()`` while both bounds are off."""
+    if m.velocity_bound_weight <= 0.0 and m.angle_bound_weight <= 0.0:
+        return ()
+    return (m.velocity_bound, m.velocity_bound_weight, m.angle_bound, m.angle_bound_weight)

@@ -9,6 +9,16 @@ with ``xe = [wrap(q1 - g1), wrap(q1 + q2 - g1 - g2), dq1 - g3, dq2 - g4]``
 (angles wrapped to ``[-pi, pi)``) and ``phi(x) = terminal_coeff xe^T P xe``.
 The terminal state is counted once, in ``phi`` only; the current state ``x_0``
 is the same for every sample and is left out.
+
+Optional soft bounds (``CostParams.bounds``, off by default) add, on every rollout
+state ``x_1 .. x_H``::
+
+    sum_j [w_v max(|dq_j| - v_b, 0)^2 + w_q max(|q_j| - q_b, 0)^2]
+
+on the raw (unwrapped) joint angles and velocities: the wrapped error cannot tell a
+pendulum that reached the top by winding a joint several turns from one that did not,
+and the hardware loop's limit reset fires at ``|q| > 3.5 pi`` or ``|dq| > 20 rad/s``
+(the ICRA 2025 protocol), costing a 1 s reset and a new swing-up.
 """
 
 from __future__ import annotations
@@ -28,6 +38,9 @@ class CostParams(NamedTuple):
     terminal_coeff: Any  # ()
     gamma: Any  # () lambda (1 - alpha)
     inv_sigma2: Any  # (2,) 1 / sigma^2 on actuated joints, 0 elsewhere
+    #: ``()`` (off) or ``(v_bound, v_weight, q_bound, q_weight)``, each ``()``: the soft
+    #: bounds above
+    bounds: Any = ()
 
 
 def wrap_angle(a: Any) -> Any:
@@ -99,4 +112,21 @@ def trajectory_cost(c: CostParams, xs: tuple[Any, Any, Any, Any], U: Any, V: Any
     terminal = c.terminal_coeff * _weighted(c.P, tuple(ei[-1] for ei in e))
     coupling = c.gamma * c.inv_sigma2[None, :, None] * U[:, :, None]
     control = V * (coupling + c.R[None, :, None] * V)
-    return stage + terminal + sum_rows(control.reshape(-1, control.shape[-1]))
+    total = stage + terminal + sum_rows(control.reshape(-1, control.shape[-1]))
+    if len(c.bounds):
+        total = total + bound_cost(c.bounds, xs)
+    return total
+
+
+def bound_cost(bounds: Any, xs: tuple[Any, Any, Any, Any]) -> Any:
+    """The soft bounds' cost ``(K,)`` of the states ``xs`` (components, each ``(H, K)``)."""
+    v_bound, v_weight, q_bound, q_weight = bounds
+    q1, q2, v1, v2 = xs
+
+    def excess(a: Any, b: Any) -> Any:
+        return jnp.square(jnp.maximum(jnp.abs(a) - b, 0.0))
+
+    per_step = v_weight * (excess(v1, v_bound) + excess(v2, v_bound)) + q_weight * (
+        excess(q1, q_bound) + excess(q2, q_bound)
+    )
+    return sum_rows(per_step)
