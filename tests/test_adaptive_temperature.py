@@ -201,7 +201,7 @@ def test_default_dicts_have_no_new_keys():
     """Stored runs are fingerprinted by to_dict(): the new keys stay out at their defaults."""
     new = {"ess_target", "lambda_min", "lambda_max", "noise_knots", "noise_interpolation",
            "noise_bank", "velocity_bound", "velocity_bound_weight", "angle_bound",
-           "angle_bound_weight"}  # fmt: skip
+           "angle_bound_weight", "energy_weight"}  # fmt: skip
     for robot in ("pendubot", "acrobot"):
         d = load_config(robot=robot).to_dict()
         assert not new & set(d["mppi"]) and "model_draws" not in d

@@ -122,3 +122,36 @@ def test_soft_bounds_config_is_checked_and_left_out_of_the_default_fingerprint()
         load_config(robot="pendubot", overrides=["angle_bound=-1.0"])
     with pytest.raises(ConfigError, match=r"mppi.velocity_bound_weight must be .* \(0: off\)"):
         load_config(robot="pendubot", overrides=["velocity_bound_weight=-1.0"])
+
+
+def test_energy_term_is_zero_upright_at_rest_and_charges_the_energy_deficit():
+    from vimppi_controller import model
+    from vimppi_controller.controller import _energy_params
+
+    p = model.make_params("acrobot")
+    weight, fp, e_down, e_up = _energy_params(p, 3.0)
+    assert _energy_params(p, 0.0) == ()
+    # upright at rest (any number of turns): e = 1; hanging at rest: e = 0
+    q1 = jnp.array([[np.pi, 0.0], [3 * np.pi, 0.0]])
+    q2 = jnp.array([[0.0, 0.0], [-2 * np.pi, 0.0]])
+    zero = jnp.zeros((2, 2))
+    e = np.asarray(costs.normalised_energy(fp, e_down, e_up, (q1, q2, zero, zero)))
+    np.testing.assert_allclose(e, [[1.0, 0.0], [1.0, 0.0]], atol=1e-6)
+    cost = np.asarray(costs.energy_cost((weight, fp, e_down, e_up), (q1, q2, zero, zero)))
+    np.testing.assert_allclose(cost, [0.0, 3.0 * 2], atol=1e-5)
+    # hanging, spinning link 1 at 5 rad/s: e = 0.5 dq^T M dq / (E_up - E_down)
+    v1 = jnp.full((1, 1), 5.0)
+    m00, _, _ = model.mass_terms(fp, 1.0)
+    e = float(costs.normalised_energy(fp, e_down, e_up, (jnp.zeros((1, 1)),) * 2 + (v1, jnp.zeros((1, 1))))[0, 0])
+    assert e == pytest.approx(0.5 * m00 * 25.0 / (e_up - e_down), rel=1e-6)
+
+
+def test_energy_weight_is_checked_and_left_out_of_the_default_fingerprint():
+    from vimppi_controller.config import ConfigError, load_config
+
+    assert "energy_weight" not in load_config(robot="acrobot").to_dict()["mppi"]
+    assert load_config(robot="acrobot", overrides=["energy_weight=5.0"]).to_dict()["mppi"][
+        "energy_weight"
+    ] == 5.0
+    with pytest.raises(ConfigError, match=r"mppi.energy_weight must be a finite number >= 0"):
+        load_config(robot="acrobot", overrides=["energy_weight=-1.0"])

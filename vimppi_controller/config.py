@@ -111,6 +111,9 @@ class MPPIConfig:
             or ``|dq| > 20 rad/s``: a stiff velocity bound a little inside keeps the plans
             clear of it, and a light angle bound near ``pi`` prefers the upright that
             winds no joint (the loop's resets unwind a wound joint at speed).
+        energy_weight: weight of the energy term ``sum_i (e_i - 1)^2`` on the rollout
+            states (``costs.energy_cost``; ``e`` the normalised energy of the configured
+            model, 1 upright at rest); 0 (the default): off.
         integrator: rollout integrator name (see ``integrators.INTEGRATORS``).
         newton_steps, newton_tol, newton_guess: variational integrator options.
         trig: ``poly`` (the rollouts' branch-free polynomial ``sin``/``cos``,
@@ -153,6 +156,7 @@ class MPPIConfig:
     velocity_bound_weight: float = 0.0
     angle_bound: float = 0.0
     angle_bound_weight: float = 0.0
+    energy_weight: float = 0.0
     integrator: str = "variational"
     newton_steps: int = 1
     newton_tol: float = 0.0
@@ -186,6 +190,10 @@ class MPPIConfig:
             raise ConfigError(
                 "mppi.ess_target must be 0 (off: the fixed lambda) or lie strictly between 1 "
                 f"and samples ({self.samples}), got {self.ess_target}"
+            )
+        if not (math.isfinite(self.energy_weight) and self.energy_weight >= 0.0):
+            raise ConfigError(
+                f"mppi.energy_weight must be a finite number >= 0 (0: off), got {self.energy_weight}"
             )
         for name in ("velocity_bound", "angle_bound"):
             value, weight = getattr(self, name), getattr(self, f"{name}_weight")
@@ -725,6 +733,7 @@ _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
         "velocity_bound_weight",
         "angle_bound",
         "angle_bound_weight",
+        "energy_weight",
     ),
     "estimator": ("position_gain",),
 }

@@ -154,6 +154,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
                     gamma=m.gamma,
                     inv_sigma2=inv_sigma2,
                     bounds=_bounds(m),
+                    energy=_energy_params(self.model_params, m.energy_weight),
                 ),
                 lam=m.lambda_,
                 sigma=sigma,
@@ -661,6 +662,16 @@ def make_vimppi_efficient(robot: str, *, config: str | None = None, **kw: Any) -
     (``results/tuning/<robot>_performance/``): a gentle swing-up, an LQR holding the top.
     """
     return build_vimppi(robot, "vimppi", config=config or f"{robot}_efficient", **kw)
+
+
+def _energy_params(params: Any, weight: float) -> tuple[Any, ...]:
+    """``CostParams.energy`` for the model ``params``: ``()`` while ``weight`` is 0."""
+    if weight <= 0.0:
+        return ()
+    p = params.as_floats()
+    down = float(model.potential_energy_terms(p, 0.0, 0.0, np))
+    up = float(model.potential_energy_terms(p, math.pi, 0.0, np))
+    return (weight, p, down, up)
 
 
 def _bounds(m: MPPIConfig) -> tuple[float, float, float, float] | tuple[()]:

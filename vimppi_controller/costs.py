@@ -19,6 +19,17 @@ on the raw (unwrapped) joint angles and velocities: the wrapped error cannot tel
 pendulum that reached the top by winding a joint several turns from one that did not,
 and the hardware loop's limit reset fires at ``|q| > 3.5 pi`` or ``|dq| > 20 rad/s``
 (the ICRA 2025 protocol), costing a 1 s reset and a new swing-up.
+
+An optional energy term (``CostParams.energy``, off by default) adds, on the same
+states::
+
+    w_E sum_i (e(x_i) - 1)^2,   e = (E - E_down) / (E_up - E_down)
+
+with ``E`` the kinetic plus potential energy of the configured model and ``e`` the
+normalised energy (0 hanging at rest, 1 upright at rest). Far from the top a 0.4-0.6 s
+horizon sees no rollout that reaches it, and the wrapped-angle cost barely tells a
+pumping rollout from a still one; the energy term does (energy shaping, as in the
+classical swing-up controllers), and it vanishes at the upright at rest.
 """
 
 from __future__ import annotations
@@ -26,6 +37,8 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import jax.numpy as jnp
+
+from vimppi_controller import model as m
 
 
 class CostParams(NamedTuple):
@@ -41,6 +54,9 @@ class CostParams(NamedTuple):
     #: ``()`` (off) or ``(v_bound, v_weight, q_bound, q_weight)``, each ``()``: the soft
     #: bounds above
     bounds: Any = ()
+    #: ``()`` (off) or ``(weight, model, E_down, E_up)``: the energy term above (``model``
+    #: a ``ModelParams``, the energy's masses and lengths)
+    energy: Any = ()
 
 
 def wrap_angle(a: Any) -> Any:
@@ -115,7 +131,22 @@ def trajectory_cost(c: CostParams, xs: tuple[Any, Any, Any, Any], U: Any, V: Any
     total = stage + terminal + sum_rows(control.reshape(-1, control.shape[-1]))
     if len(c.bounds):
         total = total + bound_cost(c.bounds, xs)
+    if len(c.energy):
+        total = total + energy_cost(c.energy, xs)
     return total
+
+
+def normalised_energy(p: Any, e_down: Any, e_up: Any, xs: tuple[Any, Any, Any, Any]) -> Any:
+    """``(E - E_down) / (E_up - E_down)`` of states in components (any shape)."""
+    q1, q2, v1, v2 = xs
+    energy = m.kinetic_energy_terms(p, q2, v1, v2) + m.potential_energy_terms(p, q1, q2)
+    return (energy - e_down) / (e_up - e_down)
+
+
+def energy_cost(energy: Any, xs: tuple[Any, Any, Any, Any]) -> Any:
+    """The energy term's cost ``(K,)`` of the states ``xs`` (components, each ``(H, K)``)."""
+    weight, p, e_down, e_up = energy
+    return weight * sum_rows(jnp.square(normalised_energy(p, e_down, e_up, xs) - 1.0))
 
 
 def bound_cost(bounds: Any, xs: tuple[Any, Any, Any, Any]) -> Any:
