@@ -98,11 +98,13 @@ def test_soft_bounds_charge_the_raw_excess_of_every_rollout_state():
     np.testing.assert_allclose(extra, [0.0, expected], rtol=1e-5)
     # a bound with weight 0 charges nothing; the weights scale their own terms
     np.testing.assert_allclose(
-        np.asarray(costs.bound_cost((16.0, 100.0, 8.5, 0.0), xs)), [0.0, 100.0 * (4 + 25)],
+        np.asarray(costs.bound_cost((16.0, 100.0, 8.5, 0.0), xs)),
+        [0.0, 100.0 * (4 + 25)],
         rtol=1e-6,
     )
     np.testing.assert_allclose(
-        np.asarray(costs.bound_cost((16.0, 0.0, 8.5, 2.0), xs)), [0.0, 2.0 * (0.25 + 4)],
+        np.asarray(costs.bound_cost((16.0, 0.0, 8.5, 2.0), xs)),
+        [0.0, 2.0 * (0.25 + 4)],
         rtol=1e-6,
     )
 
@@ -117,8 +119,9 @@ def test_soft_bounds_config_is_checked_and_left_out_of_the_default_fingerprint()
     on = ["samples=16", "horizon=4", "velocity_bound_weight=10.0", "velocity_bound=18.0"]
     c = VIMPPIController(load_config(robot="pendubot", overrides=on))
     assert tuple(float(b) for b in c.params.cost.bounds) == (18.0, 10.0, 0.0, 0.0)
-    assert VIMPPIController(load_config(robot="pendubot", overrides=on[:2])).params.cost.bounds == ()
-    with pytest.raises(ConfigError, match="mppi.angle_bound must be a finite number >= 0"):
+    off = VIMPPIController(load_config(robot="pendubot", overrides=on[:2]))
+    assert off.params.cost.bounds == ()
+    with pytest.raises(ConfigError, match=r"mppi.angle_bound must be a finite number >= 0"):
         load_config(robot="pendubot", overrides=["angle_bound=-1.0"])
     with pytest.raises(ConfigError, match=r"mppi.velocity_bound_weight must be .* \(0: off\)"):
         load_config(robot="pendubot", overrides=["velocity_bound_weight=-1.0"])
@@ -142,7 +145,8 @@ def test_energy_term_is_zero_upright_at_rest_and_charges_the_energy_deficit():
     # hanging, spinning link 1 at 5 rad/s: e = 0.5 dq^T M dq / (E_up - E_down)
     v1 = jnp.full((1, 1), 5.0)
     m00, _, _ = model.mass_terms(fp, 1.0)
-    e = float(costs.normalised_energy(fp, e_down, e_up, (jnp.zeros((1, 1)),) * 2 + (v1, jnp.zeros((1, 1))))[0, 0])
+    still = jnp.zeros((1, 1))
+    e = float(costs.normalised_energy(fp, e_down, e_up, (still, still, v1, still))[0, 0])
     assert e == pytest.approx(0.5 * m00 * 25.0 / (e_up - e_down), rel=1e-6)
 
 
@@ -150,8 +154,11 @@ def test_energy_weight_is_checked_and_left_out_of_the_default_fingerprint():
     from vimppi_controller.config import ConfigError, load_config
 
     assert "energy_weight" not in load_config(robot="acrobot").to_dict()["mppi"]
-    assert load_config(robot="acrobot", overrides=["energy_weight=5.0"]).to_dict()["mppi"][
-        "energy_weight"
-    ] == 5.0
+    assert (
+        load_config(robot="acrobot", overrides=["energy_weight=5.0"]).to_dict()["mppi"][
+            "energy_weight"
+        ]
+        == 5.0
+    )
     with pytest.raises(ConfigError, match=r"mppi.energy_weight must be a finite number >= 0"):
         load_config(robot="acrobot", overrides=["energy_weight=-1.0"])

@@ -191,9 +191,10 @@ class MPPIConfig:
                 "mppi.ess_target must be 0 (off: the fixed lambda) or lie strictly between 1 "
                 f"and samples ({self.samples}), got {self.ess_target}"
             )
-        if not (math.isfinite(self.energy_weight) and self.energy_weight >= 0.0):
+        w_energy = self.energy_weight
+        if not (math.isfinite(w_energy) and w_energy >= 0.0):
             raise ConfigError(
-                f"mppi.energy_weight must be a finite number >= 0 (0: off), got {self.energy_weight}"
+                f"mppi.energy_weight must be a finite number >= 0 (0: off), got {w_energy}"
             )
         for name in ("velocity_bound", "angle_bound"):
             value, weight = getattr(self, name), getattr(self, f"{name}_weight")
