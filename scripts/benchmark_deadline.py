@@ -50,7 +50,6 @@ import shlex
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -59,9 +58,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 # no JAX here: a child must set its XLA threads and its priority before JAX starts
 from vimppi_controller.deadline import (  # noqa: F401 (re-exported for the tests)
-    STATES_DT, Load, apply_priority, measure_one, paced_calls, parse_priority, summarize,
+    STATES_DT,
+    Load,
+    apply_priority,
+    measure_one,
+    paced_calls,
+    parse_priority,
+    summarize,
     thread_env,
-)  # fmt: skip
+)
 from vimppi_controller.errors import UsageError, exit_on_input_error
 from vimppi_controller.machine import load_average
 
@@ -216,9 +221,7 @@ def markdown(result: dict[str, Any]) -> str:
         f"Machine: {mach['cpu']}, {mach['cores']} cores, {mach['platform']}; JAX "
         f"{mach['jax']} on {mach['device']}; code {mach['library']}. Dates and load averages "
         "(1, 5, 15 min) at the start and the end of each command: "
-        + "; ".join(
-            f"{r['date']} {r['load_average']} to {r['load_average_end']}" for r in runs
-        )
+        + "; ".join(f"{r['date']} {r['load_average']} to {r['load_average_end']}" for r in runs)
         + ". The 'idle' blocks run on the machine as it is, other users' work included.",
         "",
         "Each row: a command's `--rounds` idle and loaded blocks of `--calls` timed calls "

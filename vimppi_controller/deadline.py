@@ -224,7 +224,9 @@ def measure_one(
     robot = cfg.robot
     period = float(period if period is not None else cfg.controller_dt)
     overrides = [f"samples={samples}", *([f"horizon={horizon}"] if horizon else [])]
-    planner = build_vimppi(robot, "vimppi", config=config, overrides=[*overrides, *spec["overrides"]])
+    planner = build_vimppi(
+        robot, "vimppi", config=config, overrides=[*overrides, *spec["overrides"]]
+    )
     start = time.perf_counter()
     planner.init()
     compile_s = time.perf_counter() - start
