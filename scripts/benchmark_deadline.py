@@ -124,6 +124,10 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default=str(DEFAULT_OUT), help="the Markdown summary")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out")
     p.add_argument("--append", action="store_true", help="add rows to an existing --out")
+    p.add_argument(
+        "--summary-only", action="store_true",
+        help="rewrite --out from the rows in its JSON file, timing nothing",
+    )  # fmt: skip
     p.add_argument("--no-write", action="store_true", help="write no file")
     p.add_argument("--json", action="store_true", help="print the result as JSON last")
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)  # a child's job file
@@ -267,22 +271,24 @@ def markdown(result: dict[str, Any]) -> str:
 def meets_target(rows: list[dict[str, Any]]) -> list[str]:
     """Per config, horizon and period: the largest K whose loaded p99 is below the period,
     at each threads and priority measured (issue 31's real-time target)."""
-    best: dict[tuple[Any, ...], list[int]] = {}
+    measured: dict[tuple[Any, ...], dict[int, bool]] = {}
     for row in rows:
         if "loaded" not in row:
             continue
         key = (row["config"], row["horizon"], row["period_ms"], row["threads"], row["priority"])
         ok = row["loaded"]["p99_ms"] < row["period_ms"]
-        best.setdefault(key, []).append(row["samples"] if ok else 0)
+        by_k = measured.setdefault(key, {})
+        by_k[row["samples"]] = by_k.get(row["samples"], True) and ok  # every repeat must pass
     lines = [
-        "| config | H | period [ms] | threads | priority | largest K with loaded p99 < period |",
-        "|---|---|---|---|---|---|",
+        "| config | H | period [ms] | threads | priority | K measured "
+        "| largest K with loaded p99 < period |",
+        "|---|---|---|---|---|---|---|",
     ]
-    for (config, horizon, period, threads, priority), ks in sorted(best.items()):
-        top = max(ks)
+    for (config, horizon, period, threads, priority), by_k in sorted(measured.items()):
+        passing = [k for k, ok in by_k.items() if ok]
         lines.append(
             f"| {config} | {horizon} | {period:g} | {threads} | {priority} | "
-            f"{top if top else 'none measured'} |"
+            f"{', '.join(map(str, sorted(by_k)))} | {max(passing) if passing else 'none'} |"
         )
     return lines
 
@@ -293,6 +299,12 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
     )
     out = Path(args.out)
     store = out.with_suffix(".json")
+    if args.summary_only:
+        if not store.is_file():
+            raise FileNotFoundError(f"--summary-only: {store} (the rows of {out}) does not exist")
+        out.write_text(markdown(json.loads(store.read_text())))
+        print(f"wrote {out} from {store}")
+        return 0
     if not args.no_write and out.exists() and not (args.force or args.append):
         raise FileExistsError(f"{out} exists: pass --force or --append, or --no-write")
     if args.append and not store.is_file():
