@@ -223,8 +223,8 @@ def markdown(result: dict[str, Any]) -> str:
         *(f"    {r['command']}" for r in runs),
         "",
         f"Machine: {mach['cpu']}, {mach['cores']} cores, {mach['platform']}; JAX "
-        f"{mach['jax']} on {mach['device']}; code {mach['library']}. Dates and load averages "
-        "(1, 5, 15 min) at the start and the end of each command: "
+        f"{mach['jax']} on {mach['device']}; code {mach['library']}. Per command, when it "
+        "ended and its load averages (1, 5, 15 min) at the start and the end: "
         + "; ".join(f"{r['date']} {r['load_average']} to {r['load_average_end']}" for r in runs)
         + ". The 'idle' blocks run on the machine as it is, other users' work included.",
         "",
