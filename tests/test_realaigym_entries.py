@@ -148,12 +148,16 @@ def test_hardware_entry_defines_dt_robot_and_limits(
     # the configuration it runs: one constant per entry
     planner = guard.inner
     assert isinstance(planner, VIMPPIController) and planner is module.planner
-    assert f"{robot}_hardware" == module.CONFIG
+    assert f"{robot}_twin" == module.CONFIG
     assert planner.robot == guard.robot == robot
     assert planner.config == load_config(module.CONFIG, robot=robot)
     assert np.all(np.asarray(planner.model_params.torque_limit) <= np.asarray(limits))
-    # upstream hardware VIMPPI: sigma 0.075 on the pendubot, 0.2 on the acrobot
-    assert planner.config.mppi.sigma == ((0.075, 0.075) if robot == "pendubot" else (0.2, 0.2))
+    # the twin-tuned config: plans kept inside the loop's limit resets (|dq| > 20 rad/s),
+    # the sample count whose call meets the 5 ms period under load, the LQR at the top
+    m = planner.config.mppi
+    assert 0 < m.velocity_bound < 20.0 and m.velocity_bound_weight > 0
+    assert m.samples == 1024 and module.dt == 0.005
+    assert planner.config.stabilizer.name == "lqr"
     assert stub_compile == ["init_"]
 
 

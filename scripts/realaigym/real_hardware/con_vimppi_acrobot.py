@@ -46,7 +46,7 @@ except ImportError as err:  # pragma: no cover - depends on the user's environme
 
 robot = "acrobot"
 #: The configuration this entry runs: a name in the project's configs/ or a YAML path.
-CONFIG = "acrobot_hardware"
+CONFIG = "acrobot_twin"
 #: The safety guard's settings (its `safety:` section), beside this file.
 SAFETY_FILE = Path(__file__).with_name("safety.yaml")
 #: Shown in the leaderboard's Username column: put your own there.

@@ -1,0 +1,16 @@
+# VIMPPI for the real pendubot, tuned on its calibrated twin (issue 31; measurements and
+# the ablation: results/leaderboard_twin/README.md, "VIMPPI on the twin"):
+# configs/pendubot_robust_hardware.yaml (Table I's MPPI, the LQR at the top, the model
+# observer, model_1.0 identified online, horizon 30, 5 ms) with
+# - soft bounds that keep the plans clear of the ICRA 2025 loop's limit resets (|dq| > 20
+#   rad/s or |q| > 3.5 pi: a 1 s reset and a new swing-up each, most of the time VIMPPI
+#   lost on the twin);
+# - 1024 samples: the largest K whose call p99 stays below the 5 ms period on a loaded
+#   2-core machine (SCHED_FIFO, one XLA thread: results/benchmark_deadline.md).
+extends: pendubot_robust_hardware.yaml
+mppi:
+  samples: 1024
+  velocity_bound: 17.0          # [rad/s], 3 below the loop's reset
+  velocity_bound_weight: 1.0e5  # stiff: a plan past it costs as much as missing the top
+  angle_bound: 3.64             # [rad], pi + 0.5: the upright that winds no joint
+  angle_bound_weight: 10.0      # light: a preference, not a wall (a wall traps a wound joint)
