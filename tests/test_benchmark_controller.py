@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 from conftest import load_script, shared_file
 
-from vimppi_controller import benchmarking as bm
+from vimppi_controller.benchmarking import controller_report as report
+from vimppi_controller.benchmarking import timing as bm
 from vimppi_controller import compile_cache
 from vimppi_controller.errors import UsageError
 
@@ -89,7 +90,7 @@ def test_markdown_written(run: tuple[dict, Path]) -> None:
     ):  # fmt: skip
         assert phrase in text
     assert "not measured" in text
-    assert bench.upstream_sentence() in text and "x faster" not in text
+    assert report.upstream_sentence() in text and "x faster" not in text
     assert "## Profile" not in text
 
 
@@ -131,15 +132,15 @@ def _row(samples: int, integ: str, median: float, ratio: float | None) -> dict:
 def test_cpu_time_is_an_idle_estimate_only_on_one_thread() -> None:
     one = {**_row(4096, "variational", 6.0, 1.0), "cpu_ms": 6.3, "cpu_hz": 1000 / 6.3}
     two = {**_row(4096, "variational", 6.0, 1.0), "cpu_ms": 10.5, "cpu_hz": 1000 / 10.5}
-    assert bench.cpu_parallelism([one]) == pytest.approx(1.05)
-    assert bench.cpu_parallelism([two]) == pytest.approx(1.75)
+    assert report.cpu_parallelism([one]) == pytest.approx(1.05)
+    assert report.cpu_parallelism([two]) == pytest.approx(1.75)
     rate = ">= 600 Hz at 4096 x 20, variational rollouts"
-    assert {t["target"]: t.get("idle_estimate") for t in bench.targets([one])}[rate] == "158.7 Hz"
-    assert {t["target"]: t.get("idle_estimate") for t in bench.targets([two])}[rate] is None
-    assert "more than one thread" in bench._cpu_sentence(1.75)
-    assert "one thread" in bench._cpu_sentence(1.0) and "idle machine" in bench._cpu_sentence(1.0)
-    busy = bench._load_sentence({"load_average": [5.0], "load_average_end": [1.0]}, {"cores": 2})
-    calm = bench._load_sentence({"load_average": [0.5], "load_average_end": [1.0]}, {"cores": 2})
+    assert {t["target"]: t.get("idle_estimate") for t in report.targets([one])}[rate] == "158.7 Hz"
+    assert {t["target"]: t.get("idle_estimate") for t in report.targets([two])}[rate] is None
+    assert "more than one thread" in report.cpu_sentence(1.75)
+    assert "one thread" in report.cpu_sentence(1.0) and "idle machine" in report.cpu_sentence(1.0)
+    busy = report.load_sentence({"load_average": [5.0], "load_average_end": [1.0]}, {"cores": 2})
+    calm = report.load_sentence({"load_average": [0.5], "load_average_end": [1.0]}, {"cores": 2})
     assert "exceeded the 2 cores" in busy and "upper bounds" in busy
     assert "stayed within the 2 cores" in calm
 
@@ -156,7 +157,7 @@ def test_targets() -> None:
         },
         {**_row(1024, "variational", 5.0, None), "code": "baseline"},
     ]
-    found = bench.targets(rows)
+    found = report.targets(rows)
     result = {t["target"]: t["met"] for t in found}
     idle = {t["target"]: t.get("idle_met") for t in found}
     assert idle[">= 600 Hz at 4096 x 20, variational rollouts"] is False
@@ -174,13 +175,31 @@ def test_targets() -> None:
 
 
 def test_upstream_latency_is_a_stored_reference_with_its_machine() -> None:
-    text = bench.upstream_sentence()
+    text = report.upstream_sentence()
     assert text.startswith("Stored references, not measured in this run")
     assert "91 ms at 4096 x 20" in text and "2-core AMD EPYC" in text
     assert "2-core Intel Xeon, measured back to back with this project" in text
     assert "51.5 ms at 4096 x 20 (this project 3.19 ms)" in text
     assert "13.8 ms at 1024 x 20 (this project 1.57 ms)" in text
     assert "faster" not in text
+
+
+def test_the_package_keeps_its_names_and_finds_the_worker() -> None:
+    """``vimppi_controller.benchmarking`` was one module: its names still import from it."""
+    from vimppi_controller.benchmarking import load_average, load_states, machine
+
+    assert (load_average, load_states, machine) == (bm.load_average, bm.load_states, bm.machine)
+    assert bm.worker_script() == SCRIPT.parent / "benchmark_worker.py"
+
+
+def test_console_lines() -> None:
+    rows = [_row(64, "euler", 2.0, 1.0), {**_row(64, "variational", 3.0, 1.5), "variant": "k5"}]
+    rows = [{**r, "p99_ms": 2 * r["median_ms"]} for r in rows]
+    lines = report.console_lines({"rows": rows, "targets": report.targets(rows)})
+    assert "euler" in lines[0] and "current" in lines[0] and "ratio 1.00" in lines[0]
+    assert "variant `k5`" in lines[1] and "ratio 1.50" in lines[1]
+    assert lines[-1] == report.upstream_sentence()
+    assert all(line.startswith("target ") for line in lines[2:-1])
 
 
 def test_states(tmp_path: Path) -> None:

@@ -3,7 +3,8 @@ the machine, the replayed states, controllers that
 replay them call by call (in this process, or a baseline checkout's in a child process),
 interleaved timing with a load probe, and the profile of one call's jitted pieces.
 
-What the benchmarks report (targets, tables, the Markdown summary) stays in the scripts.
+What the benchmark reports from these numbers (targets, the Markdown summary) is
+:mod:`vimppi_controller.benchmarking.controller_report`.
 """
 
 from __future__ import annotations
@@ -44,8 +45,8 @@ BASELINE = "euler"
 def worker_script() -> Path:
     """``benchmark_worker.py``: in a checkout's ``scripts/``, or installed as
     ``vimppi_controller.cli`` (it must stay a script: it imports the baseline's package)."""
-    here = Path(__file__).resolve().parent
-    for folder in (here.parent / "scripts", here / "cli"):
+    package = Path(__file__).resolve().parents[1]  # vimppi_controller/
+    for folder in (package.parent / "scripts", package / "cli"):
         if (folder / "benchmark_worker.py").is_file():
             return folder / "benchmark_worker.py"
     raise FileNotFoundError(
