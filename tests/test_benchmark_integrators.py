@@ -1,4 +1,5 @@
-"""The integrator benchmark script: JSON shape, accuracy ordering, refusal to overwrite.
+"""The integrator benchmark script (JSON shape, accuracy ordering, refusal to overwrite)
+and its library, ``vimppi_controller.benchmarking.integrators``.
 
 Tiny settings keep it fast; no timing assertions (speed is measured by the script).
 """
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import pytest
 from conftest import load_script
+
+from vimppi_controller.benchmarking import integrators as bi
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_integrators.py"
 
@@ -101,9 +104,9 @@ def test_reference_matches_fine_rk4() -> None:
     from vimppi_controller.integrators import get_integrator
 
     p = m.make_params("pendubot")
-    x, u = bench.random_inputs(np.random.default_rng(1), 8, 2, p, "per-step")
-    ref = bench.reference_rollout(p, x, u, 0.02, 4)
-    fine = bench.make_rollout(get_integrator("rk4"), 0.005)
+    x, u = bi.random_inputs(np.random.default_rng(1), 8, 2, p, "per-step")
+    ref = bi.reference_rollout(p, x, u, 0.02, 4)
+    fine = bi.make_rollout(get_integrator("rk4"), 0.005)
     end = np.asarray(fine(p, jnp.asarray(x), jnp.asarray(np.repeat(u, 4, axis=0)))[-1])
     np.testing.assert_allclose(end, ref, rtol=1e-10, atol=1e-10)
 
@@ -113,3 +116,24 @@ def test_bad_arguments() -> None:
         bench.main(["--dt", "0.02", "--reference-dt", "0.003", "--out", "/nonexistent/x.md"])
     with pytest.raises(SystemExit):
         bench.main(["--only", "nope", "--out", "/nonexistent/x.md"])
+
+
+def test_row_results_pair_each_call_with_eulers_of_the_same_round() -> None:
+    import numpy as np
+
+    times = {
+        ("euler", "components"): [1.0e-3, 2.0e-3, 1.0e-3],
+        ("rk4", "components"): [3.0e-3, 4.0e-3, 2.0e-3],
+        ("euler", "array"): [1.0e-3, 1.0e-3, 1.0e-3],
+        ("rk4", "array"): [5.0e-3, 5.0e-3, 5.0e-3],
+    }
+    compile_s = {key: 0.5 for key in times}
+    errors = {"euler": np.array([1.0, 3.0]), "rk4": np.array([0.1, np.nan])}
+    rows = bi.row_results(["euler", "rk4"], ["components", "array"], times, compile_s, errors)
+    euler, rk4 = rows["euler"], rows["rk4"]
+    assert euler["ratio_to_euler"] == 1.0 and euler["end_state_error"] == 2.0
+    assert rk4["ms_per_batch"] == pytest.approx(3.0)  # the first layout's median
+    assert rk4["ratio_to_euler"] == pytest.approx(2.0)  # median of 3, 2, 2: paired, not 3 / 1
+    assert rk4["layouts"]["array"]["ratio_to_euler"] == pytest.approx(5.0)
+    assert (rk4["integrator"], rk4["options"], rk4["nonfinite"]) == ("rk4", {}, 1)
+    assert bi.verdict(rows, "components")["text"].startswith("No variational row")
