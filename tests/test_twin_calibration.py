@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -12,6 +13,7 @@ from conftest import ROOT, load_script, shared_file
 
 from vimppi_controller import model as m
 from vimppi_controller.twin import calibration as cal
+from vimppi_controller.twin import calibration_report as report
 from vimppi_controller.twin.model import (
     Actuation,
     Sensing,
@@ -273,3 +275,20 @@ def test_calibration_runs_on_the_records(tmp_path: Path):
     assert set(res["errors"]) == {"ar_eapo", "mcpilco"}
     assert "model_1.0" in res["errors"]["ar_eapo"] and "fit: plant" in res["errors"]["ar_eapo"]
     assert res["twin"].actuation.transport_delay >= 0.0
+    # the report of scripts/calibrate_twin.py, from the same result
+    extra = report.analyses("pendubot", res, None)
+    assert set(extra["loops"]) == set(extra["static_friction"]) == {"ar_eapo", "mcpilco"}
+    source = report.yaml_source("pendubot", res, settings, "python scripts/calibrate_twin.py")
+    assert source["fit_runs"] == [1] and source["fit"] == res["chosen"]
+    report.write_summary("pendubot", res, extra, "python scripts/calibrate_twin.py", tmp_path)
+    text = (tmp_path / "summary.md").read_text()
+    for heading in ("## Fitted values", "## Held-out open-loop prediction", "## Loop periods"):
+        assert heading in text
+    assert json.loads(json.dumps(report.jsonable(res, extra)))["chosen"] == res["chosen"]
+
+
+def test_report_quartiles_and_the_scripts_run_lists():
+    assert report.quartiles([0.001, 0.002, 0.004], 1e3) == "2.00 [1.00-4.00]"
+    assert report.quartiles([], 1e3) == "-"
+    script = load_script("scripts/calibrate_twin.py", "calibrate_twin_script")
+    assert script.runs("1-3,7") == (1, 2, 3, 7)

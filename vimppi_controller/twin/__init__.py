@@ -6,5 +6,6 @@
   latency, the previous reply's state, clipping, safety stop);
 * ``twin.protocols``: the ICRA 2025 and IROS 2024 hardware-stage protocols on that loop;
 * ``twin.records`` and ``twin.calibration``: the organisers' real-robot records, and the
-  fit of a twin to them (``scripts/calibrate_twin.py``).
+  fit of a twin to them (``scripts/calibrate_twin.py``); ``twin.calibration_report``: the
+  fit's report (``results/twin/<robot>/``).
 """
