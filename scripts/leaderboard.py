@@ -25,6 +25,10 @@ Options for the MPPI family (``vimppi``, ``emppi``, ``imppi``, ``ifmppi``,
 give it to one controller only (``--set emppi:lambda=25``,
 ``--set ar-eapo:vmax=30``, ``--config vimppi:my.yaml``); ``{robot}`` in a path is
 replaced by the robot. ``--policy`` goes to ``ar-eapo`` and ``vimppi-ar-eapo``.
+
+The presets and the options' checks are ``vimppi_controller.leaderboard.options``
+(``resolve_leaderboard``), the runs ``leaderboard.runs`` and ``leaderboard.executor``, the
+tables and figures ``leaderboard.summary``; this script is the command line.
 """
 
 from __future__ import annotations
@@ -41,23 +45,12 @@ import matplotlib
 matplotlib.use("Agg")
 
 from vimppi_controller import registry
-from vimppi_controller.harness.stage import HARDWARE_DEFAULTS, hardware_model_protocol
+from vimppi_controller.harness.stage import HARDWARE_DEFAULTS
 from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 from vimppi_controller.twin import cli as twin_cli
-
-#: Settings of ``--quick``: a few minutes on a 2-core machine, no policy file needed.
-QUICK = {
-    "controllers": ["vimppi", "emppi"],
-    "controllers_with_policy": ["vimppi", "vimppi-ar-eapo", "ar-eapo", "emppi"],
-    "runs": 2,
-    "t_final": 10.0,
-    "samples": 256,
-    "out": "runs/leaderboard_quick",
-}
-FULL = {"runs": 20, "t_final": 60.0, "out": "results/leaderboard"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -82,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--out",
         default=None,
-        help=f"output folder (default {FULL['out']}; --quick: {QUICK['out']})",
+        help=f"output folder (default {options.LEADERBOARD_FULL['out']}; --quick: "
+        f"{options.LEADERBOARD_QUICK['out']})",
     )
     options.add_controller_arguments(parser)
     options.add_label_argument(parser)
@@ -136,7 +130,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help=f"hardware_model: control period [s] (default {defaults['control_dt']:g}, 200 Hz)",
     )
-    parser.add_argument("--quick", action="store_true", help=f"preset: {_quick_text()}")
+    parser.add_argument(
+        "--quick", action="store_true", help=f"preset: {options.leaderboard_quick_text()}"
+    )
     parser.add_argument(
         "--summary-only",
         action="store_true",
@@ -161,105 +157,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     return parser
-
-
-def _quick_text() -> str:
-    return (
-        f"{QUICK['runs']} runs x {QUICK['t_final']:g} s of {','.join(QUICK['controllers'])} at "
-        f"{QUICK['samples']} samples (with --policy also ar-eapo and vimppi-ar-eapo), out "
-        f"{QUICK['out']}; explicit options win"
-    )
-
-
-def _scoped_configs(items: list[str], controllers: list[str]) -> tuple[str | None, dict[str, str]]:
-    common, scoped = lb.split_scoped(items, controllers)
-    if len(common) > 1:
-        raise ValueError(f"--config without a controller prefix given twice: {common}")
-    for name, files in scoped.items():
-        if len(files) > 1:
-            raise ValueError(f"--config {name}: given twice: {files}")
-    return (common[0] if common else None), {k: v[0] for k, v in scoped.items()}
-
-
-def _resolve(args: argparse.Namespace) -> dict:
-    """Apply the preset and check the options; raise ValueError with what to fix."""
-    robots = lb.parse_robots(args.robot)
-    if args.controllers is not None:
-        controllers = lb.parse_controllers(args.controllers)
-    elif args.quick:
-        controllers = list(QUICK["controllers_with_policy" if args.policy else "controllers"])
-    else:
-        controllers = list(lb.PAPER_CONTROLLERS)
-    preset = QUICK if args.quick else FULL
-    if args.seeds is not None:
-        seeds = lb.parse_seeds(args.seeds)
-        if args.runs is not None and args.runs != len(seeds):
-            raise ValueError(
-                f"--runs {args.runs} disagrees with --seeds {args.seeds} ({len(seeds)})"
-            )
-    else:
-        runs = args.runs if args.runs is not None else preset["runs"]
-        if runs < 1:
-            raise ValueError(f"--runs must be at least 1, got {runs}")
-        if args.seed_start < 0:
-            raise ValueError(f"--seed-start must be non-negative, got {args.seed_start}")
-        seeds = list(range(args.seed_start, args.seed_start + runs))
-    t_final = args.t_final if args.t_final is not None else preset["t_final"]
-    if not t_final > 0:
-        raise ValueError(f"--t-final must be positive, got {t_final}")
-    samples = (
-        args.samples if args.samples is not None else (QUICK["samples"] if args.quick else None)
-    )
-    common, scoped = lb.split_scoped(args.set, controllers)
-    for item in common + [v for vs in scoped.values() for v in vs]:
-        if "=" not in item:
-            raise ValueError(f"--set expects [CONTROLLER:]KEY=VALUE, got {item!r}")
-    if samples is not None:
-        common.append(f"samples={samples}")
-    if args.horizon is not None:
-        common.append(f"horizon={args.horizon}")
-    config, configs = _scoped_configs(args.config, controllers)
-    workers = args.workers if args.workers is not None else lb.default_workers()
-    if workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {workers}")
-    lx.check_executor(args.executor, args.ray_address)
-    stress = {
-        "velocity_noise": args.velocity_noise,
-        "delay": args.delay,
-        "torque_response": args.torque_response,
-        "control_dt": args.control_dt,
-    }
-    given = {k: v for k, v in stress.items() if v is not None}
-    protocols = twin_cli.hardware_protocols(args, robots)
-    if protocols is not None:
-        if given:
-            flags = ", ".join("--" + k.replace("_", "-") for k in given)
-            raise ValueError(f"{flags} apply to --protocol hardware_model only")
-        protocol = protocols
-        if args.t_final is None:  # the stage's own length (60 s ICRA, 10 s IROS)
-            t_final = next(iter(protocols.values())).t_final
-    elif args.protocol == "hardware_model":
-        protocol = hardware_model_protocol(**given)
-    elif given:
-        flags = ", ".join("--" + k.replace("_", "-") for k in given)
-        raise ValueError(f"{flags} apply to --protocol hardware_model only")
-    else:
-        protocol = None
-    return {
-        "protocol": protocol,
-        "robots": robots,
-        "controllers": controllers,
-        "seeds": seeds,
-        "t_final": float(t_final),
-        "overrides": common,
-        "scoped_overrides": scoped,
-        "config": config,
-        "configs": configs,
-        "policies": lb.parse_policy(args.policy, robots),
-        "labels": lb.parse_labels(args.label, controllers),
-        "workers": workers,
-        "out": Path(args.out if args.out is not None else preset["out"]),
-    }
 
 
 def _summaries(opts: dict, args: argparse.Namespace, notes: dict[str, list[str]]) -> list[Path]:
@@ -308,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        opts = _resolve(args)
+        opts = options.resolve_leaderboard(args)
     except ValueError as e:
         parser.error(str(e))
     out: Path = opts["out"]

@@ -23,7 +23,7 @@ from conftest import load_script
 from vimppi_controller.compile_cache import THREAD_VARS
 from vimppi_controller.harness.scoring import score_trajectory
 from vimppi_controller.harness.trajectory import CSV_COLUMNS, read_csv
-from vimppi_controller.leaderboard import pool, recovery
+from vimppi_controller.leaderboard import options, pool, recovery
 from vimppi_controller.leaderboard import runs as lb
 from vimppi_controller.leaderboard import summary as lbs
 from vimppi_controller.leaderboard.options import SINGLE_THREAD_ENV
@@ -327,7 +327,7 @@ def test_quick_preset_and_dry_run(script, tmp_path, capsys, executed):
     assert "would run acrobot/emppi/seed 1" in text and "vimppi-ar-eapo" not in text
     assert executed == [] and not out.exists()
     args = script.build_parser().parse_args(["--quick", "--policy", "/m/{robot}"])
-    opts = script._resolve(args)
+    opts = options.resolve_leaderboard(args)
     assert opts["controllers"] == ["vimppi", "vimppi-ar-eapo", "ar-eapo", "emppi"]
     assert opts["overrides"] == ["samples=256"] and opts["seeds"] == [0, 1]
     assert opts["out"] == Path("runs/leaderboard_quick") and opts["t_final"] == 10.0

@@ -1,4 +1,5 @@
-"""Command-line options shared by the suite commands (``robustness.py``, ``performance.py``).
+"""Command-line options shared by the suite commands (``robustness.py``, ``performance.py``),
+and those of ``scripts/leaderboard.py`` resolved (:func:`resolve_leaderboard`).
 
 The same conventions as ``scripts/leaderboard.py``: ``--robot``, ``--controllers``,
 ``--samples``/``--horizon``/``--set [CONTROLLER:]KEY=VALUE``/``--config
@@ -17,7 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vimppi_controller import compile_cache, registry
+from vimppi_controller.harness.stage import hardware_model_protocol
 from vimppi_controller.leaderboard import runs as lb
+from vimppi_controller.twin import cli as twin_cli
 
 #: Environment of worker processes when there are several: one compute thread each.
 #: ``PJRT_NPROC`` (and TSL's ``NPROC``) sizes the XLA CPU client's thread pool, which
@@ -190,3 +193,125 @@ def resolve(
         executor=executor,
         ray_address=getattr(args, "ray_address", None),
     )
+
+
+#: ``scripts/leaderboard.py --quick``: a few minutes on a 2-core machine, no policy file needed.
+LEADERBOARD_QUICK = {
+    "controllers": ["vimppi", "emppi"],
+    "controllers_with_policy": ["vimppi", "vimppi-ar-eapo", "ar-eapo", "emppi"],
+    "runs": 2,
+    "t_final": 10.0,
+    "samples": 256,
+    "out": "runs/leaderboard_quick",
+}
+#: The full leaderboard's defaults (the paper's protocol: 20 runs of 60 s).
+LEADERBOARD_FULL = {"runs": 20, "t_final": 60.0, "out": "results/leaderboard"}
+
+
+def leaderboard_quick_text() -> str:
+    """What ``scripts/leaderboard.py --quick`` does, for its help."""
+    q = LEADERBOARD_QUICK
+    return (
+        f"{q['runs']} runs x {q['t_final']:g} s of {','.join(q['controllers'])} at "
+        f"{q['samples']} samples (with --policy also ar-eapo and vimppi-ar-eapo), out "
+        f"{q['out']}; explicit options win"
+    )
+
+
+def scoped_configs(items: list[str], controllers: list[str]) -> tuple[str | None, dict[str, str]]:
+    """``--config [CONTROLLER:]FILE`` items -> the common file (or ``None``) and one file per
+    controller; each at most once."""
+    common, scoped = lb.split_scoped(items, controllers)
+    if len(common) > 1:
+        raise ValueError(f"--config without a controller prefix given twice: {common}")
+    for name, files in scoped.items():
+        if len(files) > 1:
+            raise ValueError(f"--config {name}: given twice: {files}")
+    return (common[0] if common else None), {k: v[0] for k, v in scoped.items()}
+
+
+def resolve_leaderboard(args: argparse.Namespace) -> dict:
+    """``scripts/leaderboard.py``'s options with the preset (``--quick`` or the full
+    leaderboard) applied and checked: robots, controllers, seeds, ``t_final``, overrides,
+    configs, policies, labels, workers, the protocol (``None``: simulation_v3; one per robot
+    on the twin) and ``out``. Raises ``ValueError`` saying what to fix."""
+    from vimppi_controller.leaderboard.executor import check_executor
+
+    quick = LEADERBOARD_QUICK
+    robots = lb.parse_robots(args.robot)
+    if args.controllers is not None:
+        controllers = lb.parse_controllers(args.controllers)
+    elif args.quick:
+        controllers = list(quick["controllers_with_policy" if args.policy else "controllers"])
+    else:
+        controllers = list(lb.PAPER_CONTROLLERS)
+    preset = quick if args.quick else LEADERBOARD_FULL
+    if args.seeds is not None:
+        seeds = lb.parse_seeds(args.seeds)
+        if args.runs is not None and args.runs != len(seeds):
+            raise ValueError(
+                f"--runs {args.runs} disagrees with --seeds {args.seeds} ({len(seeds)})"
+            )
+    else:
+        runs = args.runs if args.runs is not None else preset["runs"]
+        if runs < 1:
+            raise ValueError(f"--runs must be at least 1, got {runs}")
+        if args.seed_start < 0:
+            raise ValueError(f"--seed-start must be non-negative, got {args.seed_start}")
+        seeds = list(range(args.seed_start, args.seed_start + runs))
+    t_final = args.t_final if args.t_final is not None else preset["t_final"]
+    if not t_final > 0:
+        raise ValueError(f"--t-final must be positive, got {t_final}")
+    samples = (
+        args.samples if args.samples is not None else (quick["samples"] if args.quick else None)
+    )
+    common, scoped = lb.split_scoped(args.set, controllers)
+    for item in common + [v for vs in scoped.values() for v in vs]:
+        if "=" not in item:
+            raise ValueError(f"--set expects [CONTROLLER:]KEY=VALUE, got {item!r}")
+    if samples is not None:
+        common.append(f"samples={samples}")
+    if args.horizon is not None:
+        common.append(f"horizon={args.horizon}")
+    config, configs = scoped_configs(args.config, controllers)
+    workers = args.workers if args.workers is not None else lb.default_workers()
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
+    check_executor(args.executor, args.ray_address)
+    stress = {
+        "velocity_noise": args.velocity_noise,
+        "delay": args.delay,
+        "torque_response": args.torque_response,
+        "control_dt": args.control_dt,
+    }
+    given = {k: v for k, v in stress.items() if v is not None}
+    protocols = twin_cli.hardware_protocols(args, robots)
+    if protocols is not None:
+        if given:
+            flags = ", ".join("--" + k.replace("_", "-") for k in given)
+            raise ValueError(f"{flags} apply to --protocol hardware_model only")
+        protocol = protocols
+        if args.t_final is None:  # the stage's own length (60 s ICRA, 10 s IROS)
+            t_final = next(iter(protocols.values())).t_final
+    elif args.protocol == "hardware_model":
+        protocol = hardware_model_protocol(**given)
+    elif given:
+        flags = ", ".join("--" + k.replace("_", "-") for k in given)
+        raise ValueError(f"{flags} apply to --protocol hardware_model only")
+    else:
+        protocol = None
+    return {
+        "protocol": protocol,
+        "robots": robots,
+        "controllers": controllers,
+        "seeds": seeds,
+        "t_final": float(t_final),
+        "overrides": common,
+        "scoped_overrides": scoped,
+        "config": config,
+        "configs": configs,
+        "policies": lb.parse_policy(args.policy, robots),
+        "labels": lb.parse_labels(args.label, controllers),
+        "workers": workers,
+        "out": Path(args.out if args.out is not None else preset["out"]),
+    }
