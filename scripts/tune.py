@@ -23,6 +23,10 @@ the base by more than ``--ship-z`` standard errors, else as ``OUT/candidate.yaml
 marked not shipped. ``OUT/summary.md`` has the trials, the Pareto front of a
 multi-objective study, the held-out table and Optuna's history, importance and
 slice plots.
+
+The options' checks are ``vimppi_controller.tuning.options``, the search space
+``tuning.space``, the scores ``tuning.objectives``, the study, held-out check and report
+``tuning.study``; this script is the command line.
 """
 
 from __future__ import annotations
@@ -39,16 +43,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from vimppi_controller import registry
 from vimppi_controller.errors import exit_on_input_error
 from vimppi_controller.leaderboard import executor as lx
 from vimppi_controller.leaderboard import options
 from vimppi_controller.leaderboard import runs as lb
-
-DEFAULT_SEEDS = "100-102"
-HELDOUT_SEEDS = "0-19"
-#: The committed leaderboards' seeds: tuning seeds must avoid them.
-LEADERBOARD_SEEDS = frozenset(range(20))
+from vimppi_controller.tuning import options as tune_options
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -86,12 +85,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--study", default=None, help="study name (default: tune-ROBOT-SPACE)")
     parser.add_argument(
-        "--seeds", default=DEFAULT_SEEDS, help=f"tuning seeds (default {DEFAULT_SEEDS}; not 0-19)"
+        "--seeds",
+        default=tune_options.DEFAULT_SEEDS,
+        help=f"tuning seeds (default {tune_options.DEFAULT_SEEDS}; not 0-19)",
     )
     parser.add_argument(
         "--heldout-seeds",
-        default=HELDOUT_SEEDS,
-        help=f"held-out seeds of the final check (default {HELDOUT_SEEDS})",
+        default=tune_options.HELDOUT_SEEDS,
+        help=f"held-out seeds of the final check (default {tune_options.HELDOUT_SEEDS})",
     )
     parser.add_argument("--no-heldout", action="store_true", help="skip the held-out check")
     parser.add_argument(
@@ -199,44 +200,11 @@ def _main(argv: list[str] | None) -> int:
     from vimppi_controller.tuning import study as tst
 
     try:
-        tst.require_optuna()
-        robot = lb.parse_robots(args.robot)[0] if args.robot != "both" else None
-        if robot is None:
-            raise ValueError("--robot takes one robot: pendubot or acrobot")
-        registry.check_controller(args.controller)
-        if args.controller not in lb.MPPI_CONTROLLERS:
-            raise ValueError(
-                f"--controller {args.controller!r} has no config to tune: choose "
-                f"one of {', '.join(lb.MPPI_CONTROLLERS)}"
-            )
-        objectives = tobj.parse_objectives(args.objective)
-        seeds = lb.parse_seeds(args.seeds)
-        heldout = lb.parse_seeds(args.heldout_seeds)
-        if set(seeds) & LEADERBOARD_SEEDS:
-            raise ValueError(
-                f"--seeds {args.seeds} overlap the leaderboards' seeds 0-19: tune "
-                "on others (default 100-102)"
-            )
-        if set(seeds) & set(heldout):
-            raise ValueError(f"--seeds {args.seeds} overlap --heldout-seeds {args.heldout_seeds}")
-        if not args.t_final > 0:
-            raise ValueError(f"--t-final must be positive, got {args.t_final}")
-        for item in args.set:
-            if "=" not in item:
-                raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
-        workers = args.workers if args.workers is not None else lb.default_workers()
-        if workers < 1:
-            raise ValueError(f"--workers must be at least 1, got {workers}")
-        lx.check_executor(args.executor, args.ray_address)
-        criteria: tuple[str, ...] = ()
-        if args.criteria:
-            from vimppi_controller.harness import robustness as rb
-
-            criteria = tuple(rb.check_criteria([c.strip() for c in args.criteria.split(",")]))
-        if args.reuse_runs is not None and not Path(args.reuse_runs).is_dir():
-            raise ValueError(f"--reuse-runs {args.reuse_runs} is not a folder")
+        checked = tune_options.check_options(args)
     except ValueError as e:
         parser.error(str(e))
+    robot, objectives, seeds = checked.robot, checked.objectives, checked.seeds
+    heldout, workers, criteria = checked.heldout, checked.workers, checked.criteria
     fixed = list(args.set) + ([f"samples={args.samples}"] if args.samples is not None else [])
     out = Path(args.out)
     storage = args.storage or tst.default_storage(out)

@@ -245,6 +245,28 @@ def test_ray_missing_is_a_one_line_error(monkeypatch: pytest.MonkeyPatch, capsys
     assert "needs Ray, which is not installed" in err
 
 
+def test_tune_options_are_checked_with_what_to_fix(tmp_path: Path) -> None:
+    from vimppi_controller.tuning import options as topt
+
+    parser = load_script("scripts/tune.py", "tune_script").build_parser()
+    base = ["--robot", "acrobot", "--space", "s.yaml", "--out", str(tmp_path)]
+    checked = topt.check_options(parser.parse_args([*base, "--criteria", "model,time_delay"]))
+    assert (checked.robot, checked.objectives) == ("acrobot", ["simulation_v3"])
+    assert checked.seeds == [100, 101, 102] and checked.heldout == list(range(20))
+    assert checked.criteria == ("model", "time_delay") and checked.workers >= 1
+    for extra, message in (
+        (["--seeds", "19-21"], "overlap the leaderboards' seeds"),
+        (["--seeds", "100", "--heldout-seeds", "100"], "overlap --heldout-seeds"),
+        (["--controller", "ar-eapo"], "has no config to tune"),
+        (["--set", "lambda"], "--set expects KEY=VALUE"),
+        (["--reuse-runs", str(tmp_path / "none")], "is not a folder"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            topt.check_options(parser.parse_args([*base, *extra]))
+    with pytest.raises(ValueError, match="one robot"):
+        topt.check_options(parser.parse_args([*base[2:], "--robot", "both"]))
+
+
 def test_tune_rejects_leaderboard_seeds(tmp_path: Path, capsys) -> None:
     tune = load_script("scripts/tune.py", "tune_script")
     space = tmp_path / "s.yaml"
