@@ -72,4 +72,5 @@ nav:
       - Harness: reference/harness.md
       - Hardware twin: reference/twin.md
       - Leaderboards and tuning: reference/leaderboards.md
+      - Benchmarks: reference/benchmarking.md
       - AR-EAPO policies: reference/ar_eapo.md
