@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from conftest import load_script, shared_file
 
+from vimppi_controller import compile_cache
 from vimppi_controller.benchmarking import controller_report as report
 from vimppi_controller.benchmarking import timing as bm
-from vimppi_controller import compile_cache
 from vimppi_controller.errors import UsageError
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "benchmark_controller.py"
