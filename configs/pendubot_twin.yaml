@@ -5,9 +5,13 @@
 # - soft bounds that keep the plans clear of the ICRA 2025 loop's limit resets (|dq| > 20
 #   rad/s or |q| > 3.5 pi: a 1 s reset and a new swing-up each, most of the time VIMPPI
 #   lost on the twin);
-# - 1024 samples: the largest K whose call p99 stays below the 5 ms period on a loaded
+# - a 6 ms loop: on the twin the pendubot kept 43.3 s at 6 ms against 39.6 s at 5.34 ms,
+#   39.1 s at 8 ms and 32.2 s at 10 ms (seeds 5-9, a fixed 1 ms latency), about 30 s at
+#   5 ms; the acrobot 31.2 s at 6 ms, 30.5 s at 8 ms, about 29 s at 5 ms (the ablation);
+# - 1024 samples: the largest K whose call p99 stays below a 5 ms period on a loaded
 #   2-core machine (SCHED_FIFO, one XLA thread: results/benchmark_deadline.md).
 extends: pendubot_robust_hardware.yaml
+controller_dt: 0.006
 mppi:
   samples: 1024
   velocity_bound: 17.0          # [rad/s], 3 below the loop's reset

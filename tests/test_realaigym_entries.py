@@ -153,10 +153,10 @@ def test_hardware_entry_defines_dt_robot_and_limits(
     assert planner.config == load_config(module.CONFIG, robot=robot)
     assert np.all(np.asarray(planner.model_params.torque_limit) <= np.asarray(limits))
     # the twin-tuned config: plans kept inside the loop's limit resets (|dq| > 20 rad/s),
-    # the sample count whose call meets the 5 ms period under load, the LQR at the top
+    # the sample count whose call meets the period under load, the 6 ms loop, the LQR at the top
     m = planner.config.mppi
     assert 0 < m.velocity_bound < 20.0 and m.velocity_bound_weight > 0
-    assert m.samples == 1024 and module.dt == 0.005
+    assert m.samples == 1024 and module.dt == 0.006
     assert planner.config.stabilizer.name == "lqr"
     assert stub_compile == ["init_"]
 

@@ -6,7 +6,7 @@ In the layout of the organizers' ``experiments/icra_2025/con_<name>_<robot>.py``
 * ``controller``: ready (goal set, ``init()`` done, the control step compiled at import:
   the first call comes right after the start), wrapped in the safety guard
   (``vimppi_controller.safety.SafetyGuard``);
-* ``dt``: the loop period [s], the config's ``controller_dt`` (0.005);
+* ``dt``: the loop period [s], the config's ``controller_dt`` (0.006);
 * ``robot``: ``"acrobot"`` (the score script saves the run under ``data/<design>/acrobot/``);
 * ``leaderboard_config``: ``name`` is the file name minus ``con_`` and ``_acrobot``
   (``vimppi``), ``csv_path`` the ``trajectory.csv`` the hardware loop writes.
