@@ -132,7 +132,7 @@ def test_hardware_entry_defines_dt_robot_and_limits(
     assert module.leaderboard_config["csv_path"] == "trajectory.csv"
     assert module.name == module.leaderboard_config["name"] == "vimppi"
     assert path.stem == f"con_{module.name}_{robot}"
-    assert module.dt == 0.005
+    assert module.dt == 0.006
     assert module.t_final == 60.0
     assert module.robot == robot  # the score script saves under data/<design>/<robot>/
     # the rules' limits, enforced by the safety guard the controller is wrapped in
