@@ -51,7 +51,11 @@ def test_configs_and_scripts_are_mapped_into_the_package():
         "vimppi_controller.cli": "scripts",
         "vimppi_controller.configs": "configs",
     }
-    assert kw["package_data"]["vimppi_controller.configs"] == ["*.yaml", "tune/*.yaml", "twin/*.yaml"]
+    assert kw["package_data"]["vimppi_controller.configs"] == [
+        "*.yaml",
+        "tune/*.yaml",
+        "twin/*.yaml",
+    ]
     assert (ROOT / "scripts" / "__init__.py").is_file()  # the cli package in an editable install
 
 
