@@ -6,7 +6,7 @@ model:
   cf1: 0.16
   cf2: 0.12
 torque_limit: null
-controller_dt: 0.005
+controller_dt: 0.006
 dtype: float32
 goal:
 - 3.141592653589793
@@ -69,11 +69,10 @@ stabilizer:
   while_active: skip
 estimator:
   delay: 0.0
-  velocity_filter: observer
+  velocity_filter: none
   velocity_gain: 0.05
-  position_gain: 1.0
   reset_gap: 0.02
-  delay_estimate: true
+  delay_estimate: false
   delay_max: 0.05
   delay_step: 0.002
   delay_memory: 1.0
