@@ -244,7 +244,9 @@ def test_entry_in_the_icra2025_protocol(
     module = entries[robot]
     guard = module.controller
     guard.init()
-    proto = icra2025_hardware(TwinModel(), t_final=5.0)
+    # a fixed 0.1 ms per call: with the measured one, a loaded machine's late calls change
+    # the run (CI once saw the few-sample acrobot trip two limit resets)
+    proto = icra2025_hardware(TwinModel(), t_final=5.0, latency=1e-4)
     proto = dataclasses.replace(
         proto, resets=dataclasses.replace(ResetSettings(), n_disturbances=1)
     )
@@ -254,7 +256,10 @@ def test_entry_in_the_icra2025_protocol(
     assert events["rules_clipped_calls"] == 0 and events["nonfinite_commands"] == 0
     calls = len(run.loop.U_con)
     reset = run.wrapper.disturbance_intervals
-    assert len(reset) == 1 and reset[0][1] is not None
+    # the one scheduled reset, ended; the few-sample planner may also trip the wrapper's
+    # limit resets (|dq| > 20 rad/s or |q| > 3.5 pi), which add their own
+    assert events["reset_causes"].count("schedule") == 1
+    assert len(reset) == len(events["reset_causes"]) and reset[0][1] is not None
     stats = guard.stats()
     # the reset's second went to the reset PID, not to the guard
     assert 0 < stats["calls"] < calls - 0.9 / module.dt
