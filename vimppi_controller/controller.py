@@ -40,7 +40,7 @@ from vimppi_controller.mppi import (
     TemperatureParams,
     cast_tree,
 )
-from vimppi_controller.spin_guard import SpinGuard
+from vimppi_controller.spin_guard import SpinGuard, energy_scale
 from vimppi_controller.stabilizer import LQRStabilizer
 
 CONFIG_FILE = "vimppi_config.yaml"
@@ -668,10 +668,8 @@ def _energy_params(params: Any, weight: float) -> tuple[Any, ...]:
     """``CostParams.energy`` for the model ``params``: ``()`` while ``weight`` is 0."""
     if weight <= 0.0:
         return ()
-    p = params.as_floats()
-    down = float(model.potential_energy_terms(p, 0.0, 0.0, np))
-    up = float(model.potential_energy_terms(p, math.pi, 0.0, np))
-    return (weight, p, down, up)
+    down, up = energy_scale(params)
+    return (weight, params.as_floats(), down, up)
 
 
 def _bounds(m: MPPIConfig) -> tuple[float, float, float, float] | tuple[()]:
