@@ -126,8 +126,113 @@ def test_goal_must_be_an_equilibrium():
         linearize(p, [math.pi / 2, 0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="at rest"):
         linearize(p, [math.pi, 0.0, 1.0, 0.0])
-    with pytest.raises(ValueError, match="exactly one actuated joint"):
+    with pytest.raises(ValueError, match="needs one actuated joint"):
         linearize(m.make_params("double_pendulum"), UPRIGHT)
+
+
+# -- the passive joint driven within its small limit (``passive_torque``) -------------------
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_linearization_with_the_passive_joint_driven(robot):
+    """Driving the passive joint adds its column to B and leaves A as it was."""
+    plain = m.make_params(robot, {"cf1": 0.05, "b2": 0.01})
+    driven = m.drive_passive(plain, 0.5)
+    assert np.asarray(driven.actuation).tolist() == [1.0, 1.0]
+    passive = 1 if robot == "pendubot" else 0
+    assert float(driven.torque_limit[passive]) == 0.5
+    assert float(driven.torque_limit[1 - passive]) == 6.0
+    A0, B0 = linearize(plain, UPRIGHT)
+    A, B = linearize(driven, UPRIGHT)
+    np.testing.assert_array_equal(A, A0)
+    assert B.shape == (4, 2)
+    h = 1e-6
+    for col in range(2):  # columns in joint order
+        du = np.zeros(2)
+        du[col] = h
+        B_fd = (_xdot(driven, UPRIGHT, du) - _xdot(driven, UPRIGHT, -du)) / (2 * h)
+        np.testing.assert_allclose(B[:, col], B_fd, rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(B[:, 1 - passive], B0[:, 0])
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_two_input_lqr_solves_riccati_and_keeps_the_passive_torque_small(robot):
+    passive = 1 if robot == "pendubot" else 0
+    st = _stab(robot, R_passive=10.0)
+    st_driven = LQRStabilizer(
+        m.drive_passive(m.make_params(robot), 0.5), UPRIGHT, Q=st.Q, R=st.R, R_passive=10.0,
+        enter=1.0, leave=2.0,
+    )  # fmt: skip
+    assert st_driven.joints == (0, 1) and st_driven.joint == 1 - passive
+    A, B, S, K = st_driven.A, st_driven.B, st_driven.S, st_driven.K
+    assert K.shape == (2, 4)
+    Rm = np.diag([st.R if j == 1 - passive else 10.0 for j in range(2)])
+    residual = A.T @ S + S @ A - S @ B @ np.linalg.solve(Rm, B.T) @ S + np.diag(st.Q)
+    assert np.max(np.abs(residual)) < 1e-8 * np.max(np.abs(S))
+    np.testing.assert_allclose(K, np.linalg.solve(Rm, B.T @ S))
+    assert np.all(st_driven.closed_loop_eigenvalues().real < 0.0)
+    # a second input can only lower the cost-to-go
+    assert np.all(np.linalg.eigvalsh(st.S - S) > -1e-9)
+    e = np.array([0.01, -0.02, 0.05, -0.05])
+    u = st_driven.torque(UPRIGHT + e)
+    np.testing.assert_allclose(u, -(K @ e))
+    e_far = 40 * e
+    far = st_driven.torque(UPRIGHT + e_far)
+    limits = np.where(np.arange(2) == passive, 0.5, 6.0)
+    np.testing.assert_allclose(far, np.clip(-(K @ e_far), -limits, limits))  # each its own limit
+    assert abs(far[passive]) == 0.5
+    with pytest.raises(ValueError, match="needs R_passive"):
+        LQRStabilizer(st_driven.params, UPRIGHT, Q=st.Q, R=st.R, enter=1.0, leave=2.0)
+
+
+def test_drive_passive_refuses_what_it_cannot_mean():
+    with pytest.raises(ValueError, match="one passive joint"):
+        m.drive_passive(m.make_params("double_pendulum"), 0.5)
+    with pytest.raises(ValueError, match="between 0 and the active joint's 6 N m"):
+        m.drive_passive(m.make_params("acrobot"), 6.0)
+    with pytest.raises(ValueError, match="between 0"):
+        m.drive_passive(m.make_params("pendubot"), 0.0)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["passive_torque=-0.1"], "passive_torque must be a non-negative number"),
+        (["robot=double_pendulum", "passive_torque=0.5"], "has no passive joint"),
+    ],
+)
+def test_bad_passive_torque_is_a_config_error(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        load_config("pendubot", overrides=overrides)
+
+
+def test_passive_torque_is_left_out_of_the_resolved_config_while_off():
+    base = load_config("acrobot_lqr")
+    assert base.passive_torque == 0.0 and "passive_torque" not in base.to_dict()
+    assert "lqr_R_passive" not in base.to_dict()["stabilizer"]
+    on = load_config("acrobot_lqr", overrides=["passive_torque=0.5", "lqr_R_passive=3"])
+    assert on.to_dict()["passive_torque"] == 0.5
+    assert on.to_dict()["stabilizer"]["lqr_R_passive"] == 3.0
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_lqr_with_the_passive_joint_holds_the_upright_within_its_limit(robot):
+    """The controller plans and stabilises with both joints; on a plant whose passive joint
+    takes a torque, it holds the top with the passive torque non-zero and within 0.5 N m."""
+    passive = 1 if robot == "pendubot" else 0
+    c = _controller(robot, "passive_torque=0.5", "sigma=[0.2, 0.2]")
+    np.testing.assert_array_equal(np.asarray(c.model_params.actuation), [1.0, 1.0])
+    x0 = UPRIGHT + np.array([0.02, -0.02, 0.1, -0.1])
+    plant = m.drive_passive(m.make_params(robot), 0.5)
+    res = Simulator(plant, 0.002).simulate(c, t_final=3.0, x0=x0)
+    assert np.max(np.abs(wrap_error(res.X[-1], UPRIGHT)[:2])) < 1e-3
+    assert np.max(np.abs(res.U[:, passive])) <= 0.5
+    assert np.max(np.abs(res.U[:10, passive])) > 1e-3  # it is used
+    # far from the top MPPI samples the passive joint too, within its limit
+    c.reset()
+    c.init()
+    u = np.array([c.get_control_output(np.array([0.3, 0.0, 0.0, 0.0]), 0.002 * i) for i in range(5)])
+    assert np.max(np.abs(u[:, passive])) <= 0.5 and np.any(u[:, passive] != 0.0)
 
 
 # -- wrapping and the switch ---------------------------------------------------------------
@@ -200,6 +305,7 @@ def test_default_config_has_no_stabilizer_and_lqr_configs_change_only_the_name()
         (["enter=-1"], "stabilizer.enter must be a positive number"),
         (["enter=3", "leave=2"], "stabilizer.leave must be larger than stabilizer.enter"),
         (["lqr_R=0"], "stabilizer.lqr_R must be a positive number"),
+        (["lqr_R_passive=-1"], "stabilizer.lqr_R_passive must be a positive number"),
         (["lqr_Q=[1, 1, 1]"], "stabilizer.lqr_Q: expected a list of 4 numbers"),
         (["lqr_Q=[1, -1, 1, 1]"], "stabilizer.lqr_Q must be four finite, non-negative"),
         (["while_active=sometimes"], "stabilizer.while_active must be one of plan, skip"),

@@ -317,6 +317,8 @@ class StabilizerConfig:
         lqr_Q: diagonal LQR weights on the wrapped error ``[q1, q2, dq1, dq2]``
             (named apart from ``mppi.Q`` so that bare overrides stay unambiguous).
         lqr_R: LQR weight on the actuated torque [1/Nm^2] (> 0).
+        lqr_R_passive: LQR weight on the passive joint's torque [1/Nm^2] (> 0), used
+            only when the controller drives that joint (``passive_torque`` > 0).
         enter: switch to the stabiliser when ``e^T S e < enter`` (``S`` the
             Riccati solution, ``e`` the wrapped error).
         leave: switch back to MPPI when ``e^T S e > leave`` (``leave > enter``).
@@ -329,6 +331,7 @@ class StabilizerConfig:
     name: str = "none"
     lqr_Q: tuple[float, float, float, float] = (1.0, 1.0, 0.1, 0.1)
     lqr_R: float = 1.0
+    lqr_R_passive: float = 10.0
     enter: float = 1.0
     leave: float = 2.0
     while_active: str = "plan"
@@ -350,6 +353,10 @@ class StabilizerConfig:
             )
         if not (math.isfinite(self.lqr_R) and self.lqr_R > 0.0):
             raise ConfigError(f"stabilizer.lqr_R must be a positive number, got {self.lqr_R}")
+        if not (math.isfinite(self.lqr_R_passive) and self.lqr_R_passive > 0.0):
+            raise ConfigError(
+                f"stabilizer.lqr_R_passive must be a positive number, got {self.lqr_R_passive}"
+            )
         if not (math.isfinite(self.enter) and self.enter > 0.0):
             raise ConfigError(f"stabilizer.enter must be a positive number, got {self.enter}")
         if not (math.isfinite(self.leave) and self.leave > self.enter):
@@ -633,6 +640,12 @@ class VIMPPIConfig:
         model: official parameter keys (``m1``, ``l1``, ...) overriding the
             competition model, or a path to an official ``model_parameters.yml``.
         torque_limit: per-joint limits [Nm]; ``None``: 6 Nm on the actuated joint.
+        passive_torque: limit [Nm] of a torque VIMPPI plans and commands on the passive
+            joint (MPPI samples it, the LQR drives it, the rollouts apply it); 0 (the
+            default): the passive joint stays unactuated, as the simulation stages
+            require. The real robot's rules allow 0.5 N m there (for its motor's
+            friction), as the official hardware AR-EAPO policy uses; its noise is
+            ``mppi.sigma``'s passive entry, its LQR weight ``stabilizer.lqr_R_passive``.
         controller_dt: nominal controller period [s] (interpolation uses the
             measured time; this is the period a hardware loop is run at).
         dtype: ``float32`` (fast) or ``float64`` for the JAX computations.
@@ -642,6 +655,7 @@ class VIMPPIConfig:
     robot: str = "pendubot"
     model: dict[str, float] | str | None = None
     torque_limit: tuple[float, float] | None = None
+    passive_torque: float = 0.0
     controller_dt: float = 0.002
     dtype: str = "float32"
     goal: tuple[float, float, float, float] = (math.pi, 0.0, 0.0, 0.0)
@@ -671,6 +685,15 @@ class VIMPPIConfig:
                 )
         if self.torque_limit is not None and any(v < 0 for v in self.torque_limit):
             raise ConfigError(f"torque_limit must be non-negative, got {self.torque_limit}")
+        if not (math.isfinite(self.passive_torque) and self.passive_torque >= 0.0):
+            raise ConfigError(
+                f"passive_torque must be a non-negative number [N m], got {self.passive_torque}"
+            )
+        if self.passive_torque > 0.0 and self.robot not in ("pendubot", "acrobot"):
+            raise ConfigError(
+                f"passive_torque applies to the pendubot and the acrobot; the {self.robot} has "
+                "no passive joint: set it to 0"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict in the YAML layout (``lambda`` spelled as in the files).
@@ -683,6 +706,8 @@ class VIMPPIConfig:
         """
         out = _asdict(self)
         out["mppi"]["lambda"] = out["mppi"].pop("lambda_")
+        if self.passive_torque == 0.0:
+            del out["passive_torque"]
         for section in _SECTIONS_OMITTED_AT_DEFAULT:
             if getattr(self, section) == SECTIONS[section]():
                 del out[section]
@@ -737,6 +762,7 @@ _OMITTED_AT_DEFAULT: dict[str, tuple[str, ...]] = {
         "energy_weight",
     ),
     "estimator": ("position_gain",),
+    "stabilizer": ("lqr_R_passive",),
 }
 
 

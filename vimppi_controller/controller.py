@@ -77,6 +77,8 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             model.load_model_parameters(cfg.model) if isinstance(cfg.model, str) else cfg.model
         )
         self.model_params = model.make_params(cfg.robot, model_values, cfg.torque_limit)
+        if cfg.passive_torque > 0.0:  # plan, stabilise and command the passive joint too
+            self.model_params = model.drive_passive(self.model_params, cfg.passive_torque)
         #: friction compensation added to every command (None: off)
         self.compensation: FrictionCompensation | None = None
         comp = cfg.compensation
@@ -182,6 +184,7 @@ class VIMPPIController(AbstractController):  # type: ignore[misc, valid-type]
             try:
                 self.stabilizer = LQRStabilizer(
                     self.model_params, cfg.goal, Q=st.lqr_Q, R=st.lqr_R,
+                    R_passive=st.lqr_R_passive if cfg.passive_torque > 0.0 else None,
                     enter=st.enter, leave=st.leave,
                 )  # fmt: skip
             except (ValueError, np.linalg.LinAlgError) as err:

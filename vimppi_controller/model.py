@@ -163,6 +163,32 @@ def make_params(
     )
 
 
+def drive_passive(params: ModelParams, limit: float) -> ModelParams:
+    """``params`` with its passive joint driven too, within ``limit`` [Nm].
+
+    The real robot's rules allow a small torque (0.5 N m) on the passive joint for its
+    motor's friction; a controller that plans with it sees both joints actuated, the
+    passive one limited to ``limit``. Raises ``ValueError`` for a model with no single
+    passive joint, or a ``limit`` not below the active joint's.
+    """
+    act = np.asarray(params.actuation, dtype=float)
+    passive = np.flatnonzero(act == 0.0)
+    if len(passive) != 1:
+        raise ValueError(
+            f"drive_passive needs one passive joint, got actuation {act.tolist()}"
+        )
+    j = int(passive[0])
+    torque_limit = np.array(params.torque_limit, dtype=np.asarray(params.torque_limit).dtype)
+    if not 0.0 < limit < torque_limit[1 - j]:
+        raise ValueError(
+            f"the passive joint's limit must lie between 0 and the active joint's "
+            f"{float(torque_limit[1 - j]):g} N m, got {limit}"
+        )
+    torque_limit[j] = limit
+    return params._replace(actuation=np.ones_like(np.asarray(params.actuation)),
+                           torque_limit=torque_limit)
+
+
 def plant_params(model: dict[str, float] | None = None) -> ModelParams:
     """Parameters of the simulated plant: both joints may act, limits [6, 6].
 

@@ -8,16 +8,18 @@ pieces that do not depend on it, as pure functions of the model parameters:
 * ``linearize(params, goal)``: ``xdot ~= A (x - goal) + B (u - u_eq)`` at an
   equilibrium ``goal`` (velocities 0), from the same component physics as the
   rollouts (``model.mass_terms``, ``gravity_jacobian_terms``,
-  ``friction_derivative_terms``); ``A (4, 4)``, ``B (4, 1)`` for the actuated joint;
+  ``friction_derivative_terms``); ``A (4, 4)``, ``B (4, n)`` for the ``n`` actuated
+  joints (1 on the underactuated robots; 2 when the controller also drives the passive
+  joint within its small limit, ``VIMPPIConfig.passive_torque``);
 * ``lqr_gain(A, B, Q, R)``: the continuous-time Riccati solution ``S (4, 4)`` and the
-  gain ``K (1, 4)`` of ``u = u_eq - K e``;
+  gain ``K (n, 4)`` of ``u = u_eq - K e``;
 * ``wrap_error(x, goal)``: the error with both angle errors wrapped into ``[-pi, pi)``
   (the harness never wraps: a run may have turned several times);
 * ``Hysteresis``: enter the stabiliser when ``e^T S e < enter``, leave it when
   ``e^T S e > leave`` (``leave > enter``), so that noise on the boundary does not
   make the two controllers alternate;
 * ``LQRStabilizer``: all of it for one robot and goal, returning torques ``(2,)``
-  [Nm] clipped to the limits, the passive joint exactly 0.
+  [Nm] clipped to the limits, an unactuated joint exactly 0.
 """
 
 from __future__ import annotations
@@ -35,26 +37,38 @@ from vimppi_controller.model import ModelParams
 EQUILIBRIUM_TOL = 1e-6
 
 
-def actuated_joint(params: ModelParams) -> int:
-    """Index of the single actuated joint (0: pendubot, 1: acrobot).
+def actuated_joints(params: ModelParams) -> tuple[int, ...]:
+    """Indices of the joints ``params`` drives (``actuation`` non-zero), in order."""
+    return tuple(int(i) for i in np.flatnonzero(np.asarray(params.actuation, dtype=float)))
 
-    Raises ``ValueError`` for a robot with no or two actuated joints (the
-    stabiliser is written for the underactuated robots).
+
+def actuated_joint(params: ModelParams) -> int:
+    """Index of the main actuated joint (0: pendubot, 1: acrobot).
+
+    The only actuated joint of an underactuated robot, or, when the controller also
+    drives the passive joint within a smaller limit (``VIMPPIConfig.passive_torque``),
+    the joint with the larger torque limit. Raises ``ValueError`` for a model with no
+    actuated joint, or two with equal limits (the fully actuated double pendulum).
     """
-    act = np.flatnonzero(np.asarray(params.actuation, dtype=float))
+    act = actuated_joints(params)
+    limit = np.asarray(params.torque_limit, dtype=float)
+    if len(act) == 2 and limit[0] != limit[1]:
+        return int(np.argmax(limit))
     if len(act) != 1:
         raise ValueError(
-            "the LQR stabiliser needs exactly one actuated joint (pendubot or acrobot), "
-            f"got actuation {np.asarray(params.actuation).tolist()}"
+            "the LQR stabiliser needs one actuated joint (pendubot or acrobot), or a passive "
+            "joint driven within a smaller limit than the active one; got actuation "
+            f"{np.asarray(params.actuation).tolist()} with limits {limit.tolist()}"
         )
     return int(act[0])
 
 
 def equilibrium_torque(params: ModelParams, goal: Sequence[float]) -> float:
-    """Torque [Nm] on the actuated joint that holds ``goal`` at rest (0 at the upright).
+    """Torque [Nm] on the main actuated joint that holds ``goal`` at rest (0 at the upright).
 
     Raises ``ValueError`` when ``goal`` has non-zero velocities or cannot be held
-    with the actuated joint alone (the passive joint's gravity torque is not 0).
+    with the main joint alone (the passive joint's gravity torque is not 0; a passive
+    joint the controller drives within its small limit holds no load at the goal either).
     """
     p = params.as_floats()
     q1, q2, dq1, dq2 = (float(v) for v in goal)
@@ -74,12 +88,13 @@ def equilibrium_torque(params: ModelParams, goal: Sequence[float]) -> float:
 
 
 def linearize(params: ModelParams, goal: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
-    """``A (4, 4)``, ``B (4, 1)`` of ``d(x - goal)/dt = A (x - goal) + B (u_a - u_eq)``.
+    """``A (4, 4)``, ``B (4, n)`` of ``d(x - goal)/dt = A (x - goal) + B (u_a - u_eq)``.
 
     Exact first-order terms at an equilibrium ``goal`` (float64): with ``dq = 0``
     and ``G + B u_eq - F(0) = 0`` the Coriolis terms and the derivative of
     ``M^-1`` drop out, leaving ``A = [[0, I], [M^-1 dG/dq, -M^-1 dF/d(dq)]]``
-    and ``B = [0; M^-1 b_a]`` with ``b_a`` the actuated column of ``B``.
+    and ``B = [0; M^-1 b_a]`` with ``b_a`` the actuated columns of ``B``, in the order
+    of ``actuated_joints``.
     """
     equilibrium_torque(params, goal)  # validates the goal
     p = params.as_floats()
@@ -95,29 +110,31 @@ def linearize(params: ModelParams, goal: Sequence[float]) -> tuple[np.ndarray, n
     A[0, 2] = A[1, 3] = 1.0
     A[2:, :2] = Minv @ dG
     A[2:, 2:] = -Minv @ dF
-    j = actuated_joint(params)
-    b = np.zeros(2)
-    b[j] = p.actuation[j]
-    B = np.zeros((4, 1))
-    B[2:, 0] = Minv @ b
+    joints = actuated_joints(params)
+    B = np.zeros((4, len(joints)))
+    for col, j in enumerate(joints):
+        b = np.zeros(2)
+        b[j] = p.actuation[j]
+        B[2:, col] = Minv @ b
     return A, B
 
 
 def lqr_gain(
-    A: np.ndarray, B: np.ndarray, Q: Sequence[float], R: float
+    A: np.ndarray, B: np.ndarray, Q: Sequence[float], R: float | Sequence[float]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Continuous-time LQR gain ``K (1, 4)`` and Riccati solution ``S (4, 4)``.
+    """Continuous-time LQR gain ``K (n, 4)`` and Riccati solution ``S (4, 4)``.
 
-    ``u = -K e`` minimises ``int (e' Q e + R u^2) dt`` for ``de/dt = A e + B u``.
+    ``u = -K e`` minimises ``int (e' Q e + u' R u) dt`` for ``de/dt = A e + B u``.
 
     ``Q``: the four diagonal weights on ``[q1, q2, dq1, dq2]`` errors; ``R`` the weight
-    on the actuated torque [1/Nm^2]. ``S`` solves the algebraic Riccati equation: from
-    the stable eigenvectors of the 8 x 8 Hamiltonian (a fraction of a millisecond, so a
-    model identified online can be re-linearised often), or, when that solution's
-    residual is not at rounding level, SciPy's Schur-method ``solve_continuous_are``.
+    on each of the ``n`` columns of ``B`` [1/Nm^2] (one number for one input). ``S``
+    solves the algebraic Riccati equation: from the stable eigenvectors of the 8 x 8
+    Hamiltonian (a fraction of a millisecond, so a model identified online can be
+    re-linearised often), or, when that solution's residual is not at rounding level,
+    SciPy's Schur-method ``solve_continuous_are``.
     """
     Qm = np.diag(np.asarray(Q, dtype=float))
-    Rm = np.array([[float(R)]])
+    Rm = np.diag(np.broadcast_to(np.asarray(R, dtype=float), (B.shape[1],)))
     S = _riccati_eigenvectors(A, B, Qm, Rm)
     if S is None:
         import scipy.linalg  # here, not at import: configs import this module's names
@@ -210,13 +227,15 @@ class Hysteresis:
 
 
 class LQRStabilizer:
-    """LQR at ``goal`` for ``params``'s actuated joint, with its hysteresis switch.
+    """LQR at ``goal`` for ``params``'s actuated joint(s), with its hysteresis switch.
 
     Args:
         params: the controller's model (its ``torque_limit`` clips the output).
         goal: an equilibrium ``[q1, q2, 0, 0]`` (default: upright).
         Q: diagonal state weights on ``[q1, q2, dq1, dq2]`` errors.
-        R: weight on the actuated torque.
+        R: weight on the main actuated torque.
+        R_passive: weight on the passive joint's torque, needed when ``params`` drives
+            it (``actuation`` 1 on both joints, the passive limit the smaller one).
         enter, leave: thresholds on ``e^T S e`` (``S`` the Riccati solution).
     """
 
@@ -227,14 +246,22 @@ class LQRStabilizer:
         *,
         Q: Sequence[float],
         R: float,
+        R_passive: float | None = None,
         enter: float,
         leave: float,
     ) -> None:
         self.params = params
         self.joint = actuated_joint(params)
+        #: the joints the gain drives (``actuated_joints``): the main one, and the
+        #: passive one when the model drives it within its small limit
+        self.joints = actuated_joints(params)
+        self.limits = np.asarray(params.torque_limit, dtype=float)[list(self.joints)]
         self.limit = float(np.asarray(params.torque_limit, dtype=float)[self.joint])
         self.Q = tuple(float(q) for q in Q)
         self.R = float(R)
+        if len(self.joints) == 2 and R_passive is None:
+            raise ValueError("a stabiliser that drives the passive joint needs R_passive")
+        self.R_passive = None if R_passive is None else float(R_passive)
         self.switch = Hysteresis(enter, leave)
         self.set_goal(goal)
 
@@ -248,9 +275,12 @@ class LQRStabilizer:
         goal = np.asarray(goal, dtype=float)
         self.u_eq = equilibrium_torque(self.params, goal)
         self.A, self.B = linearize(self.params, goal)
-        self.K, self.S = lqr_gain(self.A, self.B, self.Q, self.R)
+        R = [self.R if j == self.joint else self.R_passive for j in self.joints]
+        self.K, self.S = lqr_gain(self.A, self.B, self.Q, R)
         self.goal = goal
-        self._k = self.K[0].copy()
+        u_eq = np.zeros(2)
+        u_eq[self.joint] = self.u_eq
+        self._u_eq = u_eq[list(self.joints)]
 
     def value(self, x: Sequence[float]) -> float:
         """``e^T S e`` of the wrapped error of ``x`` ``(4,)``."""
@@ -258,10 +288,10 @@ class LQRStabilizer:
         return float(e @ self.S @ e)
 
     def torque(self, x: Sequence[float]) -> np.ndarray:
-        """``(2,)`` [Nm]: ``u_eq - K e`` on the actuated joint, clipped; 0 on the passive one."""
+        """``(2,)`` [Nm]: ``u_eq - K e`` on the driven joints, clipped; 0 on an unactuated one."""
         e = wrap_error(x, self.goal)
         u = np.zeros(2)
-        u[self.joint] = min(max(self.u_eq - float(self._k @ e), -self.limit), self.limit)
+        u[list(self.joints)] = np.clip(self._u_eq - self.K @ e, -self.limits, self.limits)
         return u
 
     def closed_loop_eigenvalues(self) -> np.ndarray:
@@ -285,7 +315,7 @@ WHILE_ACTIVE: tuple[str, ...] = ("plan", "skip")
 def describe(stab: LQRStabilizer) -> dict[str, Any]:
     """The gain, the Riccati matrix and the closed-loop poles as plain lists (for reports)."""
     return {
-        "K": stab.K[0].tolist(),
+        "K": stab.K[0].tolist() if stab.K.shape[0] == 1 else stab.K.tolist(),
         "S": stab.S.tolist(),
         "poles": [[float(v.real), float(v.imag)] for v in stab.closed_loop_eigenvalues()],
         "u_eq": stab.u_eq,
