@@ -16,14 +16,16 @@
 #   observer; 44.8 s with the observer at a fixed 1 ms latency).
 # - the passive joint driven within the 0.5 N m the rules allow it (`passive_torque`;
 #   the official hardware AR-EAPO policy also drives it with a 2-D action):
-#   the pendubot kept 44.8 s against 43.3 s without it (seeds 5-9, fixed 1 ms latency:
-#   within the noise of 5 seeds), with MPPI's noise there 0.2 N m and the LQR weight 10.
+#   on seeds 5-14 (fixed 1 ms latency) the pendubot kept 46.3 s with MPPI's noise there
+#   0.1 N m and the LQR weight 10, against 44.8 s with noise 0.2 and 43.3 s (seeds 5-9)
+#   without driving it; with noise 0.2 its first swing-up from rest stalled in the folded
+#   state (link 1 up, link 2 down) in 4 of 10 runs.
 extends: pendubot_robust_hardware.yaml
 controller_dt: 0.006
 passive_torque: 0.5         # [N m] on the passive joint: the rules' allowance
 mppi:
   samples: 1024
-  sigma: [0.2, 0.2]           # [N m]; the passive entry: MPPI's noise on the passive joint
+  sigma: [0.2, 0.1]           # [N m]; the passive entry: MPPI's noise on the passive joint
   velocity_bound: 17.0          # [rad/s], 3 below the loop's reset
   velocity_bound_weight: 1.0e5  # stiff: a plan past it costs as much as missing the top
   angle_bound: 3.64             # [rad], pi + 0.5: the upright that winds no joint
