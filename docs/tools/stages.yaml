@@ -72,21 +72,21 @@ stages:
     published: {table: simulation_v2}
   - stage: hardware (ICRA 2025)
     robot: pendubot
-    submit: "[`con_vimppi_pendubot.py`](scripts/realaigym/real_hardware/con_vimppi_pendubot.py) (`configs/pendubot_twin.yaml`), run at SCHED_FIFO with one XLA thread; below the official AR-EAPO hardware policy on the twin (issue 31)"
+    submit: "[`con_vimppi_pendubot.py`](scripts/realaigym/real_hardware/con_vimppi_pendubot.py) (`configs/pendubot_twin.yaml`), run at SCHED_FIFO with one XLA thread, the passive joint driven within 0.5 N m (issue 31)"
     ours:
       summary: results/leaderboard_twin/pendubot/summary.csv
       row: vimppi-twin
-      format: "{uptime_mean:.2f} +- {uptime_std:.2f} s uptime on the twin ({runs:.0f} runs; AR-EAPO's hardware policy keeps more there: results/leaderboard_twin)"
+      format: "{uptime_mean:.2f} +- {uptime_std:.2f} s uptime on the twin ({runs:.0f} runs, the latency measured; AR-EAPO's hardware policy and the winner: results/leaderboard_twin)"
     published:
       text: "42.93 s uptime, acados NMPC (the winner), mean of 3 runs on the robot"
       source: "the organisers' records, real_ai_gym_leaderboard at commit 81ea5bc"
   - stage: hardware (ICRA 2025)
     robot: acrobot
-    submit: "[`con_vimppi_acrobot.py`](scripts/realaigym/real_hardware/con_vimppi_acrobot.py) (`configs/acrobot_twin.yaml`), run at SCHED_FIFO with one XLA thread; below the official AR-EAPO hardware policy on the twin (issue 31)"
+    submit: "[`con_vimppi_acrobot.py`](scripts/realaigym/real_hardware/con_vimppi_acrobot.py) (`configs/acrobot_twin.yaml`), run at SCHED_FIFO with one XLA thread, the passive joint driven within 0.5 N m (issue 31)"
     ours:
       summary: results/leaderboard_twin/acrobot/summary.csv
       row: vimppi-twin
-      format: "{uptime_mean:.2f} +- {uptime_std:.2f} s uptime on the twin ({runs:.0f} runs; AR-EAPO's hardware policy keeps more there: results/leaderboard_twin)"
+      format: "{uptime_mean:.2f} +- {uptime_std:.2f} s uptime on the twin ({runs:.0f} runs, the latency measured; AR-EAPO's hardware policy and the winner: results/leaderboard_twin)"
     published:
       text: "45.28 s uptime, acados NMPC (the winner), mean of 3 runs on the robot"
       source: "the organisers' records, real_ai_gym_leaderboard at commit 81ea5bc"

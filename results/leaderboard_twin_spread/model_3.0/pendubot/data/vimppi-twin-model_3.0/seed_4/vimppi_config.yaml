@@ -6,6 +6,7 @@ model:
   cf1: 0.16
   cf2: 0.12
 torque_limit: null
+passive_torque: 0.5
 controller_dt: 0.006
 dtype: float32
 goal:
@@ -20,7 +21,7 @@ mppi:
   alpha: 1.0
   sigma:
   - 0.2
-  - 0.2
+  - 0.1
   Q:
   - 10.0
   - 1.0

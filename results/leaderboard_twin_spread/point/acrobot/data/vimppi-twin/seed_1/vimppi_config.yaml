@@ -6,6 +6,7 @@ model:
   cf1: 0.16
   cf2: 0.12
 torque_limit: null
+passive_torque: 0.5
 controller_dt: 0.006
 dtype: float32
 goal:
@@ -19,7 +20,7 @@ mppi:
   mppi_dt: 0.02
   alpha: 1.0
   sigma:
-  - 0.8
+  - 0.5
   - 0.8
   Q:
   - 10.0
@@ -64,6 +65,7 @@ stabilizer:
   - 0.1
   - 0.1
   lqr_R: 1.0
+  lqr_R_passive: 3.0
   enter: 1.0
   leave: 2.0
   while_active: skip
