@@ -47,6 +47,6 @@ def test_trained_policy_holds_the_acrobot_upright():
 
 @pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
 def test_trained_policy_swings_up_from_rest(robot):
-    res, height = _run(robot, (0.0, 0.0, 0.0, 0.0), 4.0)
+    _, height = _run(robot, (0.0, 0.0, 0.0, 0.0), 4.0)
     up = np.flatnonzero(height > 0.45)
     assert up.size and height[-500:].min() > 0.45  # up within 4 s and still up for the last 1 s

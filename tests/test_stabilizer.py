@@ -231,7 +231,9 @@ def test_lqr_with_the_passive_joint_holds_the_upright_within_its_limit(robot):
     # far from the top MPPI samples the passive joint too, within its limit
     c.reset()
     c.init()
-    u = np.array([c.get_control_output(np.array([0.3, 0.0, 0.0, 0.0]), 0.002 * i) for i in range(5)])
+    u = np.array(
+        [c.get_control_output(np.array([0.3, 0.0, 0.0, 0.0]), 0.002 * i) for i in range(5)]
+    )
     assert np.max(np.abs(u[:, passive])) <= 0.5 and np.any(u[:, passive] != 0.0)
 
 

@@ -174,9 +174,7 @@ def drive_passive(params: ModelParams, limit: float) -> ModelParams:
     act = np.asarray(params.actuation, dtype=float)
     passive = np.flatnonzero(act == 0.0)
     if len(passive) != 1:
-        raise ValueError(
-            f"drive_passive needs one passive joint, got actuation {act.tolist()}"
-        )
+        raise ValueError(f"drive_passive needs one passive joint, got actuation {act.tolist()}")
     j = int(passive[0])
     torque_limit = np.array(params.torque_limit, dtype=np.asarray(params.torque_limit).dtype)
     if not 0.0 < limit < torque_limit[1 - j]:
@@ -185,8 +183,9 @@ def drive_passive(params: ModelParams, limit: float) -> ModelParams:
             f"{float(torque_limit[1 - j]):g} N m, got {limit}"
         )
     torque_limit[j] = limit
-    return params._replace(actuation=np.ones_like(np.asarray(params.actuation)),
-                           torque_limit=torque_limit)
+    return params._replace(
+        actuation=np.ones_like(np.asarray(params.actuation)), torque_limit=torque_limit
+    )
 
 
 def plant_params(model: dict[str, float] | None = None) -> ModelParams:
