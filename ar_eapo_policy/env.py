@@ -48,9 +48,14 @@ GOAL = np.array([np.pi, 0.0, 0.0, 0.0])
 #: Index of the actuated joint per robot.
 ACTUATED_JOINT = {"pendubot": 0, "acrobot": 1}
 
-#: Episode schemes (``EnvConfig.scheme``); ``ar_eapo_policy.jax_env`` implements both,
-#: the NumPy environments below only ``official``.
-SCHEMES = ("official", "simulation_v3")
+#: Episode schemes (``EnvConfig.scheme``): ``ar_eapo_policy.jax_env`` implements the first
+#: two, ``ar_eapo_policy.jax_twin_env`` ``twin_icra2025``; the NumPy environments below
+#: only ``official``.
+SCHEMES = ("official", "simulation_v3", "twin_icra2025")
+#: Schemes whose action drives both joints (``(2,)``: action ``i`` drives joint ``i``, the
+#: passive one within ``EnvConfig.passive_torque``); the others drive the actuated joint
+#: only (``(1,)``).
+PER_JOINT_SCHEMES = ("twin_icra2025",)
 
 
 @dataclass(frozen=True)
@@ -79,7 +84,14 @@ class EnvConfig:
         n_disturbances: resets per run (``simulation_v3``).
         run_seconds: length of a run [s] (``simulation_v3``).
         reset_length: the reset phase lasts until more than this has passed [s]
-            (``simulation_v3``).
+            (``simulation_v3``, ``twin_icra2025``).
+        passive_torque: torque of action 1.0 on the passive joint [Nm]
+            (``twin_icra2025``: the 2-D action of the hardware policies; the rules
+            allow 0.5).
+        randomisation_scale: factor of the twin's one-sigma spreads in the per-run draws
+            of its uncertain parameters (``twin_icra2025``; 0: the fitted twin).
+        twin: the twin to train on, a YAML path or a shipped name (``twin_icra2025``;
+            ``None``: ``configs/twin/<robot>.yaml``).
     """
 
     robot: str = "pendubot"
@@ -99,6 +111,14 @@ class EnvConfig:
     n_disturbances: int = 15
     run_seconds: float = 60.0
     reset_length: float = 0.2
+    passive_torque: float = 0.5
+    randomisation_scale: float = 1.0
+    twin: str | None = None
+
+    @property
+    def action_dim(self) -> int:
+        """Size of the action: 2 for :data:`PER_JOINT_SCHEMES`, else 1."""
+        return 2 if self.scheme in PER_JOINT_SCHEMES else 1
 
     def __post_init__(self) -> None:
         if self.scheme not in SCHEMES:
@@ -130,6 +150,22 @@ class EnvConfig:
             )
         if self.R < 0 or self.reward_scale < 0 or self.reset_noise < 0:
             raise ValueError("R, reward_scale and reset_noise must be non-negative")
+        for name in ("passive_torque", "randomisation_scale"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"{name} must be a number, got {value!r}")
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+        if self.passive_torque > self.max_torque:
+            raise ValueError(
+                f"passive_torque ({self.passive_torque!r} Nm) must not exceed max_torque "
+                f"({self.max_torque!r} Nm); the rules allow 0.5 Nm on the passive joint"
+            )
+        if self.twin is not None and not (isinstance(self.twin, str) and self.twin.strip()):
+            raise ValueError(
+                f"twin must be a twin YAML path or a shipped twin name (pendubot, acrobot), "
+                f"or null for the robot's own, got {self.twin!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain, YAML-friendly dict."""

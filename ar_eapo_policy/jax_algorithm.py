@@ -38,7 +38,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ar_eapo_policy import jax_env
+from ar_eapo_policy import jax_env, jax_twin_env
 from ar_eapo_policy.algorithm import AlgorithmConfig, PolicyConfig
 from ar_eapo_policy.env import EnvConfig
 from vimppi_controller.model import ModelParams
@@ -63,13 +63,14 @@ _F32 = jnp.float32
 # ---------------------------------------------------------------------------
 
 
-def init_params(key: Any, policy: PolicyConfig) -> dict[str, Any]:
+def init_params(key: Any, policy: PolicyConfig, action_dim: int = 1) -> dict[str, Any]:
     """Network parameters as SB3 initialises them (orthogonal init, SB3's gains).
 
     Hidden layers gain ``sqrt(2)``, ``action`` 0.01, ``value`` and ``entropy`` 1,
     biases 0; ``log_std`` weights ``N(0, 0.01)`` and bias
     ``log(expm1(exp(log_std_init)))``, so the standard deviation starts at
-    ``exp(log_std_init)`` everywhere.
+    ``exp(log_std_init)`` everywhere. ``action_dim``: outputs of the ``action`` and
+    ``log_std`` heads (``EnvConfig.action_dim``: 1, or 2 for a per-joint action).
     """
 
     def dense(k: Any, n_in: int, n_out: int, gain: float) -> tuple[Any, Any]:
@@ -87,10 +88,10 @@ def init_params(key: Any, policy: PolicyConfig) -> dict[str, Any]:
     return {
         "pi": tower(policy.pi),
         "vf": tower(policy.vf),
-        "action": dense(next(keys), latent_pi, 1, 0.01),
+        "action": dense(next(keys), latent_pi, action_dim, 0.01),
         "log_std": (
-            0.01 * jax.random.normal(next(keys), (latent_pi, 1), _F32),
-            jnp.full(1, log_std_bias, _F32),
+            0.01 * jax.random.normal(next(keys), (latent_pi, action_dim), _F32),
+            jnp.full(action_dim, log_std_bias, _F32),
         ),
         "value": dense(next(keys), latent_vf, 1, 1.0),
         "entropy": dense(next(keys), latent_vf, 1, 1.0),
@@ -104,14 +105,25 @@ def _tower(layers: list[tuple[Any, Any]], h: Any, activation: str) -> Any:
     return h
 
 
+def action_size(params: dict[str, Any]) -> int:
+    """Size of the action the parameters' ``action`` head gives."""
+    return int(params["action"][0].shape[1])
+
+
 def actor(params: dict[str, Any], obs: Any, activation: str) -> tuple[Any, Any]:
-    """Mean and log standard deviation ``(B,)`` each of the pre-tanh Gaussian."""
+    """Mean and log standard deviation of the pre-tanh Gaussian: ``(B,)`` each for a 1-D
+    action, ``(B, d)`` for a ``d``-D one."""
     h = _tower(params["pi"], obs, activation)
     w = jnp.concatenate([params["action"][0], params["log_std"][0]], 1)
     b = jnp.concatenate([params["action"][1], params["log_std"][1]])
     out = h @ w + b
-    log_std = jnp.clip(jnp.log(jax.nn.softplus(out[:, 1])), LOG_STD_MIN, LOG_STD_MAX)
-    return out[:, 0], log_std
+    d = action_size(params)
+    if d == 1:
+        mean, pre_std = out[:, 0], out[:, 1]
+    else:
+        mean, pre_std = out[:, :d], out[:, d:]
+    log_std = jnp.clip(jnp.log(jax.nn.softplus(pre_std)), LOG_STD_MIN, LOG_STD_MAX)
+    return mean, log_std
 
 
 def critic(params: dict[str, Any], obs: Any, activation: str) -> tuple[Any, Any]:
@@ -124,7 +136,8 @@ def critic(params: dict[str, Any], obs: Any, activation: str) -> tuple[Any, Any]
 
 
 def deterministic_action(params: dict[str, Any], obs: Any, activation: str) -> Any:
-    """``tanh(mean)``: the action ``(B,)`` the saved policy plays, of normalised observations."""
+    """``tanh(mean)``: the action ``(B,)`` (``(B, d)``) the saved policy plays, of
+    normalised observations."""
     return jnp.tanh(actor(params, obs, activation)[0])
 
 
@@ -133,6 +146,12 @@ def squashed_log_prob(mean: Any, log_std: Any, g: Any, a: Any) -> Any:
     normal = -((g - mean) ** 2) / (2.0 * jnp.exp(2.0 * log_std)) - log_std
     normal = normal - math.log(math.sqrt(2.0 * math.pi))
     return normal - jnp.log(1.0 - a * a + SQUASH_EPS)
+
+
+def joint_log_prob(log_prob: Any) -> Any:
+    """Log-probability ``(B,)`` of whole actions: the per-component ones ``(B, d)``
+    summed (SB3's ``sum_independent_dims``); a 1-D action's ``(B,)`` as it is."""
+    return log_prob if log_prob.ndim == 1 else jnp.sum(log_prob, -1)
 
 
 def atanh_clamped(a: Any) -> Any:
@@ -235,7 +254,7 @@ class TrainState(NamedTuple):
 
     params: dict[str, Any]
     opt: AdamState
-    env: jax_env.EnvState
+    env: Any  # jax_env.EnvState or jax_twin_env.TwinEnvState
     last_obs: Any  # (n, 4) normalised float32
     last_starts: Any  # (n,) bool
     rms: RunningStats
@@ -260,14 +279,45 @@ class Rollout(NamedTuple):
     up: Any
 
 
+#: The JAX environment module of each scheme (``reset``, ``step``, ``observe``).
+ENV_MODULES: dict[str, Any] = {
+    "official": jax_env,
+    "simulation_v3": jax_env,
+    jax_twin_env.SCHEME: jax_twin_env,
+}
+
+
+def env_module(env_cfg: EnvConfig) -> Any:
+    """The module that implements ``env_cfg.scheme`` (:data:`ENV_MODULES`)."""
+    try:
+        return ENV_MODULES[env_cfg.scheme]
+    except KeyError:
+        raise ValueError(
+            f"unknown env.scheme {env_cfg.scheme!r}: choose one of {', '.join(ENV_MODULES)}"
+        ) from None
+
+
+def env_params(env_cfg: EnvConfig) -> Any:
+    """The ``p`` pytree of the scheme's environment: the competition plant
+    (``jax_env.plant()``) or the twin (``jax_twin_env.twin_params``)."""
+    if env_module(env_cfg) is jax_twin_env:
+        return jax_twin_env.twin_params(env_cfg)
+    return jax_env.plant()
+
+
+def physics_dtype(p: Any) -> Any:
+    """The dtype of the environment's physics: that of the ``p`` pytree's arrays."""
+    return jax.tree_util.tree_leaves(p)[0].dtype
+
+
 def init_state(env_cfg: EnvConfig, policy: PolicyConfig, p: ModelParams, seed: int) -> TrainState:
     """A fresh run: initial networks, Adam, environments reset, statistics updated with the
     first observations (as ``VecNormalize.reset`` does)."""
     key = jax.random.PRNGKey(seed)
     k_params, k_env, key = jax.random.split(key, 3)
-    params = init_params(k_params, policy)
-    env_state, obs = jax_env.reset(env_cfg, p, k_env)
-    dtype = p.m1.dtype
+    params = init_params(k_params, policy, env_cfg.action_dim)
+    env_state, obs = env_module(env_cfg).reset(env_cfg, p, k_env)
+    dtype = physics_dtype(p)
     rms = rms_update(rms_init(dtype), obs)
     zero = jnp.zeros((), dtype)
     return TrainState(
@@ -299,8 +349,8 @@ def _rollout(
         value, entropy_value = critic(params, last_obs, activation)
         g = mean + jnp.exp(log_std) * jax.random.normal(k_act, mean.shape, _F32)
         a = jnp.tanh(g)
-        log_prob = squashed_log_prob(mean, log_std, g, a)
-        env_state, out = jax_env.step(env_cfg, p, env_state, a, k_env)
+        log_prob = joint_log_prob(squashed_log_prob(mean, log_std, g, a))
+        env_state, out = env_module(env_cfg).step(env_cfg, p, env_state, a, k_env)
         rms = rms_update(rms, out.obs)
         obs = normalize(rms, out.obs)
         # timeouts (every episode end here): bootstrap with the terminal observation's values
@@ -382,7 +432,9 @@ def losses(
 ) -> tuple[Any, dict[str, Any]]:
     """The AR-EAPO loss of one minibatch and its parts (``algorithm.AREAPO.train``)."""
     mean, log_std = actor(params, batch.obs, activation)
-    log_prob = squashed_log_prob(mean, log_std, atanh_clamped(batch.actions), batch.actions)
+    log_prob = joint_log_prob(
+        squashed_log_prob(mean, log_std, atanh_clamped(batch.actions), batch.actions)
+    )
     values, entropy_values = critic(params, batch.obs, activation)
     adv = batch.advantages + batch.entropy_advantages
     if alg.normalize_advantage and adv.shape[0] > 1:

@@ -326,6 +326,11 @@ def reset(cfg: EnvConfig, p: ModelParams, key: Any) -> tuple[EnvState, Any]:
     ``U(-pi, pi)``, velocities 0), with the resets before that time spent.
     """
     check_scheme(cfg.scheme)
+    if cfg.scheme not in ("official", "simulation_v3"):
+        raise ValueError(
+            f"env.scheme {cfg.scheme!r} is implemented by ar_eapo_policy.jax_twin_env, not "
+            "jax_env: use jax_algorithm.env_module(cfg)"
+        )
     n = cfg.n_envs
     dtype = p.m1.dtype
     k_rest, k_times, k_phase, k_target = jax.random.split(key, 4)
@@ -351,6 +356,11 @@ def reset(cfg: EnvConfig, p: ModelParams, key: Any) -> tuple[EnvState, Any]:
         pid_count=zeros_i,
     )
     return state, observation(x, cfg.max_velocity)
+
+
+def observe(cfg: EnvConfig, state: EnvState) -> Any:
+    """The observation ``(n, 4)`` float32 of the environments' current states."""
+    return observation(state.x, cfg.max_velocity)
 
 
 def step(

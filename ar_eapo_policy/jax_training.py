@@ -65,7 +65,7 @@ class JaxTrainer:
         ja.check_batching(config.env, config.algorithm)
         jax_env.check_scheme(config.env.scheme)
         self.config = config
-        self.plant = jax_env.plant()
+        self.plant = ja.env_params(config.env)
         self.state = ja.init_state(config.env, config.policy, self.plant, config.seed or 0)
         self.num_timesteps = 0
         self.wall_offset = 0.0
@@ -95,8 +95,10 @@ class JaxTrainer:
 
     def deterministic_action(self, x: Any) -> np.ndarray:
         """The trained policy's action in ``[-1, 1]`` for states ``(B, 4)`` (raw, unnormalised):
-        the same function the saved SB3 files hold."""
-        obs = jax_env.observation(jnp.asarray(x, self.plant.m1.dtype), self.config.env.max_velocity)
+        the same function the saved SB3 files hold; ``(B,)``, or ``(B, 2)`` for a per-joint
+        action."""
+        dtype = ja.physics_dtype(self.plant)
+        obs = jax_env.observation(jnp.asarray(x, dtype), self.config.env.max_velocity)
         return np.asarray(self._act(self.state.params, self.state.rms, obs))
 
     # -- files -------------------------------------------------------------------
@@ -152,13 +154,20 @@ class JaxTrainer:
         av = ja.Averages(
             *(jnp.asarray(float(data.get(k, 0.0)), dtype) for k in ("rho_r", "rho_e", "rho_trace"))
         )
-        max_velocity = self.config.env.max_velocity
+        env_cfg = self.config.env
+        if ja.action_size(weights) != env_cfg.action_dim:
+            raise ValueError(
+                f"{model_path} has a {ja.action_size(weights)}-D action, env.scheme "
+                f"{env_cfg.scheme!r} a {env_cfg.action_dim}-D one: start from a policy "
+                "trained with the same action"
+            )
+        obs = ja.env_module(env_cfg).observe(env_cfg, self.state.env)
         self.state = self.state._replace(
             params=weights,
             opt=ja.adam_init(weights),
             rms=rms,
             averages=av,
-            last_obs=ja.normalize(rms, jax_env.observation(self.state.env.x, max_velocity)),
+            last_obs=ja.normalize(rms, obs),
         )
         self.num_timesteps = int(data.get("num_timesteps", 0))
         self.wall_offset = float(data.get("wall_time_s", 0.0))
@@ -174,9 +183,12 @@ class JaxTrainer:
 
         cfg = self.config
         env_cfg = dataclasses.replace(cfg.env, scheme="official")
-        vec = VecNormalize(
-            SwingUpVecEnv(env_cfg), training=False, norm_obs=True, norm_reward=False, gamma=1.0
-        )
+        venv = SwingUpVecEnv(env_cfg)
+        if cfg.env.action_dim != 1:  # the saved spaces: the per-joint action of the scheme
+            import gymnasium as gym
+
+            venv.action_space = gym.spaces.Box(-1.0, 1.0, (cfg.env.action_dim,), np.float64)
+        vec = VecNormalize(venv, training=False, norm_obs=True, norm_reward=False, gamma=1.0)
         rms = jax.device_get(self.state.rms)
         vec.obs_rms.mean = np.asarray(rms.mean, np.float64)
         vec.obs_rms.var = np.asarray(rms.var, np.float64)
