@@ -34,14 +34,17 @@ deployed settings. Settings, first found wins:
 * ``torque_limit`` [Nm]: override, config, the trainer's ``max_torque``, else 6
   (the actuated joint; upstream's ``max_torque``);
 * ``passive_torque_limit`` [Nm]: 2-D policies only, the limit of the action on the
-  passive joint (upstream's ``torque_compensation``): override, config, else 0.5
-  (the hardware entry's); a positive value for a 1-D policy is an error;
+  passive joint (upstream's ``torque_compensation``): override, config, the
+  ``passive_torque`` the project's trainer recorded beside a 2-D policy of its own
+  (scheme ``twin_icra2025``), else 0.5 (the hardware entry's); a positive value for a
+  1-D policy is an error;
 * ``filter``: ``lowpass`` or ``none``, the measurement filter of upstream's
   ``lowpass_filter``, with ``filter_alpha`` (4 weights of the new sample),
   ``filter_x0`` (the state it starts from) and ``filter_velocity_cut`` [rad/s]
   (velocities below it in magnitude are set to 0 first; <= 0: no cut): override,
   config, else the hardware entry's filter (:data:`DEPLOYED_LOWPASS`: alpha [1, 1,
-  0.2, 0.2], x0 zeros, cut 0.1) for a 2-D policy and none for a 1-D one. It is
+  0.2, 0.2], x0 zeros, cut 0.1) for an official 2-D policy and none for a 1-D one or
+  a 2-D one of the project's trainer (trained without a filter). It is
   applied where upstream's ``AbstractController`` applies its filter, in
   ``get_control_output``, and reset by ``init()`` and ``reset()``. The official
   perturbation wrapper (``GlobalPolicyTestingControllerV2``, and this project's
@@ -51,8 +54,8 @@ deployed settings. Settings, first found wins:
   hardware loop); the filter acts only where the controller is called directly;
 * ``controller_dt`` [s]: the period the entry runs at (the controller does not use
   it; hardware protocols and ``con_*.py`` files read ``controller.controller_dt``):
-  override, config, else 0.002 (the hardware entry's) for a 2-D policy and unset
-  for a 1-D one;
+  override, config, the ``dt`` a 2-D policy of the project's trainer was trained at,
+  else 0.002 (the hardware entry's) for a 2-D policy and unset for a 1-D one;
 * ``dtype``: ``float32`` (default: the arithmetic of the upstream controller that
   runs the file, which the official harness's per-seed results depend on: SB3's
   torch float32 for a 1-D policy, the ``NumbaJITController``'s float32 for a 2-D
@@ -520,12 +523,13 @@ def _missing_hardware_policy(robot: str, folder: Path, error: Exception) -> Poli
     )
 
 
-def _resolve_filter(settings: dict[str, Any], action_dim: int) -> LowpassFilter | None:
-    """The ``filter`` setting and its parameters; the default follows the policy's action."""
+def _resolve_filter(settings: dict[str, Any], deployed: bool) -> LowpassFilter | None:
+    """The ``filter`` setting and its parameters; the default is the hardware entry's
+    lowpass filter where ``deployed`` (an official 2-D policy), else none."""
     given = {k: settings[k] for k in _FILTER_KEYS if settings.get(k) is not None}
     name = settings.get("filter")
     if name is None or (isinstance(name, str) and name.strip().lower() in ("", "null", "~")):
-        name = "lowpass" if action_dim != 1 or given else "none"
+        name = "lowpass" if deployed or given else "none"
     name = str(name).strip().lower()
     if name not in FILTERS:
         raise ValueError(
@@ -652,13 +656,17 @@ def _make(
         "torque_limit", loaded.training.get("max_torque", DEFAULT_TORQUE_LIMIT)
     )
     passive = settings.get("passive_torque_limit")
-    dt = settings.get("controller_dt", HARDWARE_CONTROLLER_DT if action_dim != 1 else None)
+    # a 2-D policy of the project's trainer runs at the period it was trained at, without
+    # the hardware entry's filter (its training environment had none)
+    trained_2d = action_dim != 1 and "scheme" in loaded.training
+    default_dt = loaded.training.get("dt", HARDWARE_CONTROLLER_DT) if action_dim != 1 else None
+    dt = settings.get("controller_dt", default_dt)
     try:
         vmax, vmax_source = _resolve_vmax(settings, loaded, robot)
         torque_limit = check_torque_limit(torque_limit)
         if passive is not None:
             passive = check_torque_limit(passive, "passive_torque_limit")
-        lowpass = _resolve_filter(settings, action_dim)
+        lowpass = _resolve_filter(settings, action_dim != 1 and not trained_2d)
         dt = None if dt is None else _check_dt(dt)
         actor = ArEapoPolicy(
             loaded,

@@ -40,9 +40,11 @@ The action has one value (:data:`ACTION_DIM`: the torque of the actuated joint; 
 V3 and IROS 2024 policies, the project's own) or, for files of the official format
 only, two (:data:`HARDWARE_ACTION_DIM`: one torque per joint, value ``i`` driving
 joint ``i``; the ICRA 2025 hardware policies, whose second component drives the
-passive joint within a small limit). A 2-D action of any other file is refused: its
-meaning (which joint, which limit) is a convention of the upstream hardware
-controller that a plain SB3 save does not carry.
+passive joint within a small limit). A 2-D action of any other file is refused unless
+the project's trainer left its ``config.yaml`` beside it with a per-joint scheme
+(``env.scheme: twin_icra2025``, whose ``env.passive_torque`` and ``env.max_torque``
+give the limits): the meaning (which joint, which limit) is a convention that a plain
+SB3 save does not carry.
 
 The official files are also recognised by content (:data:`KNOWN_POLICY_FILES`,
 SHA-256 of ``model.zip``), because they do not store the velocity scale they were
@@ -352,7 +354,10 @@ def read_training_settings(model_path: str | Path) -> dict[str, Any]:
     Looks for the trainer's ``config.yaml`` beside ``model_path`` (or one folder
     up, for a zip in ``checkpoints/``) and returns ``{"robot", "max_velocity",
     "max_torque", "config_path"}`` from its ``env`` section, only the keys found;
-    ``{}`` for the official files, which store none of this.
+    ``{}`` for the official files, which store none of this. A config whose
+    ``env.scheme`` has a per-joint action (``ar_eapo_policy.env.PER_JOINT_SCHEMES``)
+    adds ``"scheme"``, ``"action_dim"`` (2), ``"passive_torque"`` (its value or the
+    ``EnvConfig`` default) and ``"dt"`` (the period it was trained at [s]).
     """
     model_path = Path(model_path)
     folders = [model_path.parent]
@@ -379,6 +384,20 @@ def read_training_settings(model_path: str | Path) -> dict[str, Any]:
                 except (TypeError, ValueError):
                     raise PolicyFileError(
                         f"{cfg_path}: env.{key} is {env[key]!r}, not a number"
+                    ) from None
+        from ar_eapo_policy.env import PER_JOINT_SCHEMES, EnvConfig
+
+        if env.get("scheme") in PER_JOINT_SCHEMES:
+            defaults = EnvConfig()
+            out["scheme"] = env["scheme"]
+            out["action_dim"] = HARDWARE_ACTION_DIM
+            for key in ("passive_torque", "dt"):
+                value = env.get(key, getattr(defaults, key))
+                try:
+                    out[key] = float(value)
+                except (TypeError, ValueError):
+                    raise PolicyFileError(
+                        f"{cfg_path}: env.{key} is {value!r}, not a number"
                     ) from None
         return out
     return {}
@@ -772,7 +791,11 @@ def _actor_from_state_dict(
 
 
 def load_actor_network(
-    model_path: str | Path, *, squash_output: bool | None = None, trust_pickles: bool = False
+    model_path: str | Path,
+    *,
+    squash_output: bool | None = None,
+    trust_pickles: bool = False,
+    per_joint_action: bool = False,
 ) -> tuple[ActorNetwork, dict[str, Any]]:
     """The actor of an SB3 ``model.zip`` and what the zip says about itself.
 
@@ -788,6 +811,9 @@ def load_actor_network(
     ``sb3_version``, ``num_timesteps``, ``net_arch``, ``trust_pickles`` and
     ``dangerous_pickles`` (entry -> what its pickle would call, for entries that
     name e.g. ``builtins.exec`` or ``os.system``; they were not decoded).
+    ``per_joint_action``: accept a 2-D action (one torque per joint) from a file that is
+    not of the official format (the project's trainer says so in its ``config.yaml``,
+    :func:`read_training_settings`).
     """
     model_path = Path(model_path)
     if not model_path.is_file():
@@ -858,8 +884,9 @@ def load_actor_network(
         )
     act_shape, low, high = _space_shape_and_bounds(data.get("action_space"))
     official = info["file_format"] == "official"
+    two_d = official or per_joint_action
     if act_shape is not None:
-        _check_action_shape(act_shape, official, model_path)
+        _check_action_shape(act_shape, two_d, model_path)
     if (
         low is not None
         and high is not None
@@ -871,7 +898,7 @@ def load_actor_network(
         )
     action_dim = act_shape[0] if act_shape is not None else None
     actor = _actor_from_state_dict(
-        state, model_path, ACTIVATIONS[act_name], squash_output, action_dim, official
+        state, model_path, ACTIVATIONS[act_name], squash_output, action_dim, two_d
     )
     return actor, info
 
@@ -893,9 +920,11 @@ def _check_action_shape(shape: tuple[int, ...], official: bool, model_path: Path
             f"incompatible network in {model_path}: action space of shape {shape}, expected "
             f"({ACTION_DIM},) (one torque for the actuated joint). A {HARDWARE_ACTION_DIM}-D "
             "action (one torque per joint) is supported for the official RealAIGym format "
-            "only (the ICRA 2025 hardware policies, whose policy class is upstream's "
-            "double_pendulum AR-EAPO): a plain SB3 save does not say which joint each "
-            "value drives nor within which limit"
+            "(the ICRA 2025 hardware policies, whose policy class is upstream's "
+            "double_pendulum AR-EAPO) and for the project's trainer with its config.yaml "
+            "beside the file saying env.scheme: twin_icra2025 (which gives the passive "
+            "joint's limit): a plain SB3 save does not say which joint each value drives "
+            "nor within which limit"
         )
     raise PolicyFileError(
         f"incompatible network in {model_path}: action space of shape {shape}; an AR-EAPO "
@@ -1057,9 +1086,21 @@ def load_policy(
     Raises :class:`PolicyFileError` for missing, corrupt, unsafe or incompatible files.
     """
     model_path, vec_path = resolve_policy_files(path, vec_normalize)
+    training = read_training_settings(model_path)
+    per_joint = training.get("action_dim") == HARDWARE_ACTION_DIM
     actor, info = load_actor_network(
-        model_path, squash_output=squash_output, trust_pickles=trust_pickles
+        model_path,
+        squash_output=squash_output,
+        trust_pickles=trust_pickles,
+        per_joint_action=per_joint,
     )
+    if per_joint and actor.action_dim != HARDWARE_ACTION_DIM:
+        raise PolicyFileError(
+            f"incompatible network in {model_path}: its action has {actor.action_dim} "
+            f"value(s), but {training['config_path']} trained a per-joint action of "
+            f"{HARDWARE_ACTION_DIM} (env.scheme {training['scheme']}): the file and the "
+            "config beside it do not belong together"
+        )
     obs_norm = load_obs_normalization(vec_path)
     return LoadedPolicy(
         actor=actor,
@@ -1068,6 +1109,6 @@ def load_policy(
         vec_normalize_path=vec_path.resolve(),
         file_format=info["file_format"],
         info=info,
-        training=read_training_settings(model_path),
+        training=training,
         known=identify_policy_file(model_path, info["file_format"], actor.action_dim),
     )

@@ -557,6 +557,8 @@ def _resolve_passive_limit(value: Any, action_dim: int, loaded: LoadedPolicy) ->
         known = loaded.known
         if known is not None and known.action_dim == action_dim:
             return known.passive_torque_limit
+        if "passive_torque" in loaded.training:  # what the project's trainer trained it with
+            return check_torque_limit(loaded.training["passive_torque"], "passive_torque")
         return DEFAULT_PASSIVE_TORQUE_LIMIT
     return check_torque_limit(value, "passive_torque_limit")
 
