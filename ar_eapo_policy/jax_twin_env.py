@@ -65,6 +65,7 @@ from vimppi_controller.model import ModelParams
 from vimppi_controller.twin.loop import LOOP_TORQUE_LIMIT, SAFETY_POSITION_LIMIT
 from vimppi_controller.twin.loop import SAFETY_VELOCITY_LIMIT, LoopSettings
 from vimppi_controller.twin.model import MODEL_1_0, TwinModel, load_twin
+from vimppi_controller.twin.model import quantise as quantise_float
 from vimppi_controller.twin.protocols import ResetSettings
 
 SCHEME = "twin_icra2025"
@@ -108,8 +109,9 @@ class TwinParams(NamedTuple):
         gravity: model_1.0, whose gravity the reset wrapper compensates.
         fitted: the fitted values of :data:`DRAWN`.
         sigma: their one-sigma spreads times ``randomisation_scale``.
-        position_quantum, velocity_quantum, velocity_range: the motors' replies
-            [rad, rad/s, rad/s].
+        position_quantum, velocity_quantum: the motors' resolution [rad, rad/s].
+        velocity_readings: ``(2,)`` the lowest and highest velocity a reply reports
+            (``quantise(-+velocity_range)``) [rad/s].
     """
 
     plant: ModelParams
@@ -118,7 +120,7 @@ class TwinParams(NamedTuple):
     sigma: TwinDraw
     position_quantum: Any
     velocity_quantum: Any
-    velocity_range: Any
+    velocity_readings: Any
 
 
 class TwinEnvState(NamedTuple):
@@ -193,9 +195,14 @@ def twin_params(cfg: EnvConfig, twin: TwinModel | None = None, dtype: Any = None
     fitted = TwinDraw(**{f: arr(twin.value(k)) for f, k in DRAWN.items()})
     sigma = TwinDraw(**{f: arr(scale * twin.uncertainty.get(k, 0.0)) for f, k in DRAWN.items()})
     s = twin.sensing
+    # the saturated readings by the numpy twin's arithmetic: velocity_range / quantum is a
+    # half-integer (the driver's grid), so quantise(+-range) sits on a rounding edge that
+    # a compiled division may fall on either side of
+    readings = [quantise_float(-s.velocity_range, s.velocity_quantum),
+                quantise_float(s.velocity_range, s.velocity_quantum)]  # fmt: skip
     return TwinParams(
         plant, gravity, fitted, sigma, arr(s.position_quantum), arr(s.velocity_quantum),
-        arr(s.velocity_range),
+        arr(readings),
     )  # fmt: skip
 
 
@@ -290,10 +297,11 @@ def quantise(value: Any, quantum: Any) -> Any:
 
 def sense(tp: TwinParams, x: Any) -> Any:
     """The motors' replies ``(..., 4)`` of states ``(..., 4)``: quantised angles, the
-    velocity estimate saturated at ``velocity_range`` and quantised."""
+    velocity estimate saturated at ``velocity_range`` and quantised (as the twin's
+    ``quantise(clip(v, +-range))``: the quantised value clipped to the saturated readings)."""
     q = quantise(x[..., :2], tp.position_quantum)
-    vr = tp.velocity_range
-    v = quantise(jnp.clip(x[..., 2:], -vr, vr), tp.velocity_quantum)
+    lo, hi = tp.velocity_readings[0], tp.velocity_readings[1]
+    v = jnp.clip(quantise(x[..., 2:], tp.velocity_quantum), lo, hi)
     return jnp.concatenate([q, v], -1)
 
 
