@@ -62,8 +62,12 @@ from ar_eapo_policy import jax_env
 from ar_eapo_policy.env import ACTUATED_JOINT, EnvConfig
 from vimppi_controller import model as m
 from vimppi_controller.model import ModelParams
-from vimppi_controller.twin.loop import LOOP_TORQUE_LIMIT, SAFETY_POSITION_LIMIT
-from vimppi_controller.twin.loop import SAFETY_VELOCITY_LIMIT, LoopSettings
+from vimppi_controller.twin.loop import (
+    LOOP_TORQUE_LIMIT,
+    SAFETY_POSITION_LIMIT,
+    SAFETY_VELOCITY_LIMIT,
+    LoopSettings,
+)
 from vimppi_controller.twin.model import MODEL_1_0, TwinModel, load_twin
 from vimppi_controller.twin.model import quantise as quantise_float
 from vimppi_controller.twin.protocols import ResetSettings
@@ -434,9 +438,7 @@ def _dtype(tp: TwinParams) -> Any:
     return tp.plant.m1.dtype
 
 
-def _new_runs(
-    cfg: EnvConfig, tp: TwinParams, key: Any, n: int
-) -> tuple[Any, Any, Any, TwinDraw]:
+def _new_runs(cfg: EnvConfig, tp: TwinParams, key: Any, n: int) -> tuple[Any, Any, Any, TwinDraw]:
     """Fresh runs: states near rest ``(n, 4)``, their replies, the schedules ``(n, k)``
     and the draws."""
     dtype = _dtype(tp)
@@ -581,4 +583,3 @@ def step(
 def fitted_draw(tp: TwinParams, n: int) -> TwinDraw:
     """The fitted values as a draw of ``n`` environments (no randomisation)."""
     return TwinDraw(*(jnp.full((n,), v) for v in tp.fitted))
-

@@ -82,8 +82,7 @@ def test_lagged_step_equals_the_twins_numpy_step_over_a_trajectory(robot):
     xs = [tuple(map(float, xi)) for xi in x]
     taus = [(0.0, 0.0)] * 3
     twins = [
-        twin.replace({k: float(getattr(draw, f)[i]) for f, k in tw.DRAWN.items()})
-        for i in range(3)
+        twin.replace({k: float(getattr(draw, f)[i]) for f, k in tw.DRAWN.items()}) for i in range(3)
     ]
     period = jax.jit(lambda x, tau, u: tw.plant_period(cfg, p, x, tau, u, draw.lag))
     u = rng.uniform(-7, 7, (3, 2))
@@ -211,7 +210,7 @@ def test_invalid_twin_settings_are_refused():
         twin_cfg(twin="")
     with pytest.raises(ConfigError, match="neither a file nor a shipped twin"):
         tw.twin_params(twin_cfg(twin="no_such_twin"))
-    with pytest.raises(ConfigError, match="unknown env.scheme"):
+    with pytest.raises(ConfigError, match=r"unknown env\.scheme"):
         config_from_dict({"env": {"scheme": "twin"}})
     with pytest.raises(ValueError, match="jax_twin_env"):
         jax_env.reset(twin_cfg(), jax_env.plant(), jax.random.PRNGKey(0))
