@@ -510,11 +510,15 @@ def test_incompatible_network_shows_found_and_expected_shapes(tmp_path: Path) ->
         load_policy(tmp_path / "gone")
 
 
-def test_two_dimensional_action_is_for_the_official_format_only(tmp_path: Path) -> None:
-    """A plain SB3 save with a 2-D action is refused, saying why and what loads; a
-    3-D one lists the supported action shapes."""
+def test_two_dimensional_action_needs_the_official_format_or_its_training_config(
+    tmp_path: Path,
+) -> None:
+    """A plain SB3 save with a 2-D action (no trainer config saying what each value drives)
+    is refused, saying why and what loads; a 3-D one lists the supported action shapes."""
     save_sb3_policy(tmp_path / "act2", act_dim=2)
-    with pytest.raises(PolicyFileError, match=r"official RealAIGym format only.*hardware"):
+    with pytest.raises(
+        PolicyFileError, match=r"official RealAIGym format.*hardware.*env.scheme: twin_icra2025"
+    ):
         load_policy(tmp_path / "act2")
     save_sb3_policy(tmp_path / "act3", act_dim=3)
     with pytest.raises(PolicyFileError, match=r"shape \(3,\).*\(1,\).*or.*\(2,\)"):
