@@ -12,9 +12,13 @@ checkpoint_every: 1000000
 trainer: jax
 env:
   robot: acrobot
-  # 2 ms: the period the ICRA 2025 hardware AR-EAPO policy ran at (SPEC section 10), so the
-  # policy trains at the rate, and with the one-period-old replies, it will meet on the robot.
-  dt: 0.002
+  # 10 ms, the upstream training's step (SPEC section 6), for which the v3 hyperparameters
+  # (n_steps 128, gae_lambda 0.8) were tuned: the official policies, the hardware ones
+  # included, were trained at it (and the hardware one then run at 2 ms). The replies the
+  # policy sees are then one 10 ms period old, more than the robot's 2 ms loop gives. At
+  # 2 ms a rollout of 128 steps would cover 0.26 s and 50 M steps a fifth of the time.
+  # The loader runs the policy at this period unless `controller_dt` says otherwise.
+  dt: 0.01
   max_torque: 6.0                # active joint [N m], the loop's and the rules' limit
   passive_torque: 0.5            # passive joint [N m] at action 1: the rules' 0.5 N m
   # velocity scale of the observation: the hardware entry's (25 pendubot / 20 acrobot); the

@@ -319,7 +319,8 @@ def test_smoke_run_writes_a_two_d_policy_the_loader_reads(twin_run):
     loaded = load_policy(out)
     assert loaded.actor.action_dim == 2
     assert loaded.training["scheme"] == "twin_icra2025"
-    assert loaded.training["passive_torque"] == 0.5 and loaded.training["dt"] == 0.002
+    assert loaded.training["passive_torque"] == 0.5
+    assert loaded.training["dt"] == trainer.config.env.dt == 0.01  # the config's
     x = np.random.default_rng(1).uniform(-3, 3, (16, 4))
     want = trainer.deterministic_action(x)
     assert want.shape == (16, 2)
@@ -337,7 +338,11 @@ def test_hardware_controller_runs_the_trained_policy_on_the_twin(twin_run):
     out, _ = twin_run
     ctrl = make_ar_eapo_hardware_controller("pendubot", policy=out)
     assert ctrl.policy.vmax == 25.0 and ctrl.policy.passive_torque_limit == 0.5
-    assert ctrl.controller_dt == 0.002 and ctrl.lowpass is None
+    assert ctrl.controller_dt == 0.01 and ctrl.lowpass is None  # the period it trained at
+    fast = make_ar_eapo_hardware_controller(
+        "pendubot", policy=out, overrides=["controller_dt=0.002"]
+    )
+    assert fast.controller_dt == 0.002  # or the hardware entry's, when asked
     ctrl.init()
     x = np.random.default_rng(2).uniform(-20, 20, (200, 4))
     u = np.stack([ctrl.get_control_output(xi, 0.0) for xi in x])
@@ -346,7 +351,7 @@ def test_hardware_controller_runs_the_trained_policy_on_the_twin(twin_run):
     res = proto.episode(ctrl, "pendubot", 0, t_final=0.2)
     assert res.hardware_record.safety_stop is None
     assert res.metadata["hardware_events"]["rules_clipped_calls"] == 0
-    assert len(res.T) == 100
+    assert len(res.T) == round(0.2 / ctrl.controller_dt)  # the loop runs at its period
 
 
 def test_a_two_d_file_without_its_training_config_is_refused(twin_run, tmp_path):
