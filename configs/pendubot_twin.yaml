@@ -20,7 +20,7 @@
 #   on seeds 5-14 (fixed 1 ms latency) the pendubot kept 46.3 s with MPPI's noise there
 #   0.1 N m and the LQR weight 10, against 44.8 s with noise 0.2 and 43.3 s (seeds 5-9)
 #   without driving it; with noise 0.2 its first swing-up from rest stalled in the folded
-#   state (link 1 up, link 2 down) in 4 of 10 runs.
+#   state (link 1 up, link 2 down) for 2-5 s in 4 of the 10 runs of its measured-latency row.
 extends: pendubot_robust_hardware.yaml
 controller_dt: 0.006
 passive_torque: 0.5         # [N m] on the passive joint: the rules' allowance
