@@ -304,18 +304,45 @@ def _reset_phases(
 
 
 def _n_resets(cfg: EnvConfig) -> int:
-    return cfg.n_disturbances if cfg.scheme == "simulation_v3" else 0
+    return 0 if cfg.scheme == "official" else cfg.n_disturbances
 
 
-def _draw_reset_times(cfg: EnvConfig, key: Any, n: int, dtype: Any) -> Any:
+def draw_reset_times(cfg: EnvConfig, key: Any, n: int, dtype: Any) -> Any:
+    """Reset times ``(n, k)`` of fresh runs: ``linspace(T / (k + 1), T - T / (k + 1), k)
+    + U(-1, 1)`` (``k`` the scheme's resets per run, none for ``official``)."""
     k = _n_resets(cfg)
     T = cfg.run_seconds
     base = jnp.linspace(T / (k + 1), T - T / (k + 1), k, dtype=dtype)
     return base + 2.0 * (jax.random.uniform(key, (n, k), dtype) - 0.5)
 
 
-def _rest_states(cfg: EnvConfig, key: Any, n: int, dtype: Any) -> Any:
+def rest_states(cfg: EnvConfig, key: Any, n: int, dtype: Any) -> Any:
+    """States ``(n, 4)`` near rest (``reset_noise`` spread): where a run starts."""
     return cfg.reset_noise * jax.random.normal(key, (n, 4), dtype)
+
+
+def start_out_of_phase(
+    cfg: EnvConfig, times: Any, x: Any, k_phase: Any, k_target: Any
+) -> tuple[Any, Any, Any]:
+    """Fresh runs moved to a uniformly random time of themselves, so the environments are
+    out of phase: ``(t (n,), index of the next reset (n,), x (n, 4))``, an environment
+    past a reset at a random reset target (angles ``U(-pi, pi)``, at rest)."""
+    n, dtype = x.shape[0], x.dtype
+    t = jax.random.uniform(k_phase, (n,), dtype, 0.0, cfg.run_seconds)
+    index = jnp.sum(times < t[:, None], axis=1).astype(jnp.int32)
+    q = jax.random.uniform(k_target, (n, 2), dtype, -math.pi, math.pi)
+    x = jnp.where((index > 0)[:, None], jnp.concatenate([q, jnp.zeros_like(q)], 1), x)
+    return t, index, x
+
+
+def next_reset_time(reset_times: Any, reset_index: Any) -> Any:
+    """The time ``(n,)`` of each environment's next reset (``inf`` after the last)."""
+    n = reset_times.shape[0]
+    return jnp.take_along_axis(
+        jnp.concatenate([reset_times, jnp.full((n, 1), jnp.inf, reset_times.dtype)], 1),
+        reset_index[:, None],
+        1,
+    )[:, 0]
 
 
 def reset(cfg: EnvConfig, p: ModelParams, key: Any) -> tuple[EnvState, Any]:
@@ -334,15 +361,12 @@ def reset(cfg: EnvConfig, p: ModelParams, key: Any) -> tuple[EnvState, Any]:
     n = cfg.n_envs
     dtype = p.m1.dtype
     k_rest, k_times, k_phase, k_target = jax.random.split(key, 4)
-    x = _rest_states(cfg, k_rest, n, dtype)
-    times = _draw_reset_times(cfg, k_times, n, dtype)
+    x = rest_states(cfg, k_rest, n, dtype)
+    times = draw_reset_times(cfg, k_times, n, dtype)
     t = jnp.zeros(n, dtype)
     index = jnp.zeros(n, jnp.int32)
     if cfg.scheme == "simulation_v3":
-        t = jax.random.uniform(k_phase, (n,), dtype, 0.0, cfg.run_seconds)
-        index = jnp.sum(times < t[:, None], axis=1).astype(jnp.int32)
-        q = jax.random.uniform(k_target, (n, 2), dtype, -math.pi, math.pi)
-        x = jnp.where((index > 0)[:, None], jnp.concatenate([q, jnp.zeros_like(q)], 1), x)
+        t, index, x = start_out_of_phase(cfg, times, x, k_phase, k_target)
     zeros_i = jnp.zeros(n, jnp.int32)
     state = EnvState(
         x=x,
@@ -396,11 +420,7 @@ def step(
     else:
         new_run = new_run | (t >= cfg.run_seconds)
         k = _n_resets(cfg)
-        next_time = jnp.take_along_axis(
-            jnp.concatenate([state.reset_times, jnp.full((n, 1), jnp.inf, dtype)], 1),
-            state.reset_index[:, None],
-            1,
-        )[:, 0]
+        next_time = next_reset_time(state.reset_times, state.reset_index)
         perturb = (~new_run) & (t >= next_time) & (state.reset_index < k)
     done = new_run | perturb
 
@@ -421,9 +441,9 @@ def step(
         x, t, times, index, (s, last, count) = a
         sel = new_run[:, None]
         return (
-            jnp.where(sel, _rest_states(cfg, k_rest, n, dtype), x),
+            jnp.where(sel, rest_states(cfg, k_rest, n, dtype), x),
             jnp.where(new_run, 0.0, t),
-            jnp.where(sel, _draw_reset_times(cfg, k_times, n, dtype), times),
+            jnp.where(sel, draw_reset_times(cfg, k_times, n, dtype), times),
             jnp.where(new_run, 0, index),
             (jnp.where(sel, 0.0, s), jnp.where(sel, 0.0, last), jnp.where(new_run, 0, count)),
         )

@@ -51,7 +51,6 @@ Physics in the state's dtype (float64 with JAX's x64 mode on, as the trainer run
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any, NamedTuple
 
@@ -68,7 +67,7 @@ from vimppi_controller.twin.loop import (
     SAFETY_VELOCITY_LIMIT,
     LoopSettings,
 )
-from vimppi_controller.twin.model import MODEL_1_0, TwinModel, load_twin
+from vimppi_controller.twin.model import MODEL_1_0, TwinModel, load_twin, rk4_stage_step
 from vimppi_controller.twin.model import quantise as quantise_float
 from vimppi_controller.twin.protocols import ResetSettings
 
@@ -251,22 +250,8 @@ def lagged_rk4_step(
     u0 = (jnp.where(positive, tau[..., 0], t1), jnp.where(positive, tau[..., 1], t2))
     uh = (t1 + d1 * e_half, t2 + d2 * e_half)
     u1 = (t1 + d1 * e_full, t2 + d2 * e_full)
-    f = m.xdot_terms
-    q1, q2, v1, v2 = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
-    hh = 0.5 * h
-    a1, a2, a3, a4 = f(p, q1, q2, v1, v2, *u0, jnp)
-    b1, b2, b3, b4 = f(p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, *uh, jnp)
-    c1, c2, c3, c4 = f(p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, *uh, jnp)
-    e1, e2, e3, e4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, *u1, jnp)
-    x_next = jnp.stack(
-        [
-            q1 + h * ((a1 + 2.0 * (b1 + c1) + e1) / 6.0),
-            q2 + h * ((a2 + 2.0 * (b2 + c2) + e2) / 6.0),
-            v1 + h * ((a3 + 2.0 * (b3 + c3) + e3) / 6.0),
-            v2 + h * ((a4 + 2.0 * (b4 + c4) + e4) / 6.0),
-        ],
-        -1,
-    )
+    xs = (x[..., 0], x[..., 1], x[..., 2], x[..., 3])
+    x_next = jnp.stack(rk4_stage_step(p, xs, u0, uh, u1, h, jnp), -1)
     return x_next, jnp.stack(u1, -1)
 
 
@@ -443,14 +428,9 @@ def _new_runs(cfg: EnvConfig, tp: TwinParams, key: Any, n: int) -> tuple[Any, An
     and the draws."""
     dtype = _dtype(tp)
     k_rest, k_times, k_draw = jax.random.split(key, 3)
-    x = cfg.reset_noise * jax.random.normal(k_rest, (n, 4), dtype)
-    times = jax_env._draw_reset_times(_schedule_cfg(cfg), k_times, n, dtype)
+    x = jax_env.rest_states(cfg, k_rest, n, dtype)
+    times = jax_env.draw_reset_times(cfg, k_times, n, dtype)
     return x, times, sense(tp, x), draw_values(tp, k_draw, n)
-
-
-def _schedule_cfg(cfg: EnvConfig) -> EnvConfig:
-    # jax_env draws the simulation stage's schedule (the same formula, n = n_disturbances)
-    return dataclasses.replace(cfg, scheme="simulation_v3")
 
 
 def reset(cfg: EnvConfig, tp: TwinParams, key: Any) -> tuple[TwinEnvState, Any]:
@@ -461,10 +441,7 @@ def reset(cfg: EnvConfig, tp: TwinParams, key: Any) -> tuple[TwinEnvState, Any]:
     dtype = _dtype(tp)
     k_run, k_phase, k_target = jax.random.split(key, 3)
     x, times, _, draw = _new_runs(cfg, tp, k_run, n)
-    t = jax.random.uniform(k_phase, (n,), dtype, 0.0, cfg.run_seconds)
-    index = jnp.sum(times < t[:, None], axis=1).astype(jnp.int32)
-    q = jax.random.uniform(k_target, (n, 2), dtype, -math.pi, math.pi)
-    x = jnp.where((index > 0)[:, None], jnp.concatenate([q, jnp.zeros_like(q)], 1), x)
+    t, index, x = jax_env.start_out_of_phase(cfg, times, x, k_phase, k_target)
     zeros_i = jnp.zeros(n, jnp.int32)
     state = TwinEnvState(
         x=x,
@@ -518,11 +495,7 @@ def step(
         | safety_stop
     )
     k = cfg.n_disturbances
-    next_time = jnp.take_along_axis(
-        jnp.concatenate([state.reset_times, jnp.full((n, 1), jnp.inf, dtype)], 1),
-        state.reset_index[:, None],
-        1,
-    )[:, 0]
+    next_time = jax_env.next_reset_time(state.reset_times, state.reset_index)
     scheduled = (~new_run) & (t >= next_time) & (state.reset_index < k)
     beyond = jnp.any(q_abs > RESETS.pos_limit, 1) | jnp.any(v_abs > RESETS.vel_limit, 1)
     limit = (~new_run) & (~scheduled) & beyond

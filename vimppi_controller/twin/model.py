@@ -384,6 +384,28 @@ def model_twin(
     return dataclasses.replace(base, name=name, plant=full, uncertainty={})
 
 
+def rk4_stage_step(
+    p: Any, x: tuple[Any, Any, Any, Any], u0: Any, uh: Any, u1: Any, h: Any, xp: Any
+) -> tuple[Any, Any, Any, Any]:
+    """One RK4 step of ``model.xdot_terms`` with the torques ``u0``, ``uh``, ``u1`` (each a
+    pair) at the stage times ``0, h/2, h``: the arithmetic of every lagged plant step
+    (:func:`lagged_rk4_step`, :func:`lagged_rk4_step_array` and the JAX training
+    environment), on floats (``xp=math``) or arrays (``np``, ``jax.numpy``)."""
+    f = m.xdot_terms
+    q1, q2, v1, v2 = x
+    hh = 0.5 * h
+    a1, a2, a3, a4 = f(p, q1, q2, v1, v2, u0[0], u0[1], xp)
+    b1, b2, b3, b4 = f(p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, uh[0], uh[1], xp)
+    c1, c2, c3, c4 = f(p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, uh[0], uh[1], xp)
+    d1, d2, d3, d4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, u1[0], u1[1], xp)
+    return (
+        q1 + h * ((a1 + 2.0 * (b1 + c1) + d1) / 6.0),
+        q2 + h * ((a2 + 2.0 * (b2 + c2) + d2) / 6.0),
+        v1 + h * ((a3 + 2.0 * (b3 + c3) + d3) / 6.0),
+        v2 + h * ((a4 + 2.0 * (b4 + c4) + d4) / 6.0),
+    )
+
+
 def lagged_rk4_step(
     p: FloatParams,
     x: Sequence[float],
@@ -409,7 +431,6 @@ def lagged_rk4_step(
     Returns:
         ``(x_next, tau_next)``.
     """
-    f = m.xdot_terms
     t1, t2 = float(target[0]), float(target[1])
     if lag > 0.0:
         e_half = math.exp(-0.5 * h / lag)
@@ -420,22 +441,7 @@ def lagged_rk4_step(
         u1 = (t1 + d1 * e_full, t2 + d2 * e_full)
     else:
         u0 = uh = u1 = (t1, t2)
-    q1, q2, v1, v2 = x
-    hh = 0.5 * h
-    a1, a2, a3, a4 = f(p, q1, q2, v1, v2, u0[0], u0[1], math)
-    b1, b2, b3, b4 = f(
-        p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, uh[0], uh[1], math
-    )
-    c1, c2, c3, c4 = f(
-        p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, uh[0], uh[1], math
-    )
-    d1_, d2_, d3, d4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, u1[0], u1[1], math)
-    x_next = (
-        q1 + h * ((a1 + 2.0 * (b1 + c1) + d1_) / 6.0),
-        q2 + h * ((a2 + 2.0 * (b2 + c2) + d2_) / 6.0),
-        v1 + h * ((a3 + 2.0 * (b3 + c3) + d3) / 6.0),
-        v2 + h * ((a4 + 2.0 * (b4 + c4) + d4) / 6.0),
-    )
+    x_next = rk4_stage_step(p, tuple(x), u0, uh, u1, h, math)
     return x_next, u1
 
 
@@ -485,22 +491,8 @@ def lagged_rk4_step_array(
         u1 = (t1 + d1 * e_full, t2 + d2 * e_full)
     else:
         u0 = uh = u1 = (t1, t2)
-    f = m.xdot_terms
-    q1, q2, v1, v2 = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
-    hh = 0.5 * h
-    a1, a2, a3, a4 = f(p, q1, q2, v1, v2, u0[0], u0[1], np)
-    b1, b2, b3, b4 = f(p, q1 + hh * a1, q2 + hh * a2, v1 + hh * a3, v2 + hh * a4, *uh, np)
-    c1, c2, c3, c4 = f(p, q1 + hh * b1, q2 + hh * b2, v1 + hh * b3, v2 + hh * b4, *uh, np)
-    e1, e2, e3, e4 = f(p, q1 + h * c1, q2 + h * c2, v1 + h * c3, v2 + h * c4, *u1, np)
-    x_next = np.stack(
-        [
-            q1 + h * ((a1 + 2.0 * (b1 + c1) + e1) / 6.0),
-            q2 + h * ((a2 + 2.0 * (b2 + c2) + e2) / 6.0),
-            v1 + h * ((a3 + 2.0 * (b3 + c3) + e3) / 6.0),
-            v2 + h * ((a4 + 2.0 * (b4 + c4) + e4) / 6.0),
-        ],
-        axis=-1,
-    )
+    xs = (x[..., 0], x[..., 1], x[..., 2], x[..., 3])
+    x_next = np.stack(rk4_stage_step(p, xs, u0, uh, u1, h, np), axis=-1)
     return x_next, np.stack(u1, axis=-1) * np.ones_like(tau)
 
 
