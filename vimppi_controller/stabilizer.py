@@ -255,8 +255,8 @@ class LQRStabilizer:
         #: the joints the gain drives (``actuated_joints``): the main one, and the
         #: passive one when the model drives it within its small limit
         self.joints = actuated_joints(params)
-        self.limits = np.asarray(params.torque_limit, dtype=float)[list(self.joints)]
-        self.limit = float(np.asarray(params.torque_limit, dtype=float)[self.joint])
+        self._index = np.asarray(self.joints)
+        self.limits = np.asarray(params.torque_limit, dtype=float)[self._index]
         self.Q = tuple(float(q) for q in Q)
         self.R = float(R)
         if len(self.joints) == 2 and R_passive is None:
@@ -280,7 +280,7 @@ class LQRStabilizer:
         self.goal = goal
         u_eq = np.zeros(2)
         u_eq[self.joint] = self.u_eq
-        self._u_eq = u_eq[list(self.joints)]
+        self._u_eq = u_eq[self._index]
 
     def value(self, x: Sequence[float]) -> float:
         """``e^T S e`` of the wrapped error of ``x`` ``(4,)``."""
@@ -291,7 +291,7 @@ class LQRStabilizer:
         """``(2,)`` [Nm]: ``u_eq - K e`` on the driven joints, clipped; 0 on an unactuated one."""
         e = wrap_error(x, self.goal)
         u = np.zeros(2)
-        u[list(self.joints)] = np.clip(self._u_eq - self.K @ e, -self.limits, self.limits)
+        u[self._index] = np.clip(self._u_eq - self.K @ e, -self.limits, self.limits)
         return u
 
     def closed_loop_eigenvalues(self) -> np.ndarray:
