@@ -148,6 +148,26 @@ def default_policy_path(robot: str) -> Path:
     return MODELS_DIR / check_robot(robot)
 
 
+def shipped_policies() -> tuple[str, ...]:
+    """Names of the policies the package ships: the folders under :data:`MODELS_DIR`."""
+    if not MODELS_DIR.is_dir():
+        return ()
+    return tuple(sorted(p.name for p in MODELS_DIR.iterdir() if (p / MODEL_FILE).is_file()))
+
+
+def resolve_policy_path(policy: str | Path) -> Path:
+    """A policy given by path, or by the name of a folder the package ships.
+
+    A bare name that is not a path here (``pendubot_twin``) names
+    ``ar_eapo_policy/models/<name>`` (:func:`shipped_policies`), so a config can point
+    at a shipped policy in a non-editable install too; anything else is a path.
+    """
+    path = Path(str(policy)).expanduser()
+    if not path.exists() and len(path.parts) == 1 and path.name in shipped_policies():
+        return MODELS_DIR / path.name
+    return path
+
+
 def default_hardware_policy_path(robot: str) -> Path:
     """Folder of the official ICRA 2025 hardware policy for ``robot`` beside a checkout:
     ``../shared/models/ar_eapo_hardware/<robot>`` (:data:`HARDWARE_MODELS_DIR`)."""
@@ -616,7 +636,7 @@ def _make(
 
     own = settings.get("policy") is None
     default_path = default_hardware_policy_path if name == HARDWARE_NAME else default_policy_path
-    path = default_path(robot) if own else Path(str(settings["policy"])).expanduser()
+    path = default_path(robot) if own else resolve_policy_path(settings["policy"])
     vec_normalize = settings.get("vec_normalize")
     try:
         dtype = check_dtype(settings.get("dtype", DEFAULT_DTYPE))
@@ -629,6 +649,11 @@ def _make(
         if own and not (path / MODEL_FILE).is_file():
             missing = _missing_hardware_policy if name == HARDWARE_NAME else _missing_own_policy
             raise missing(robot, path, e) from e
+        if not path.exists() and len(path.parts) == 1:
+            raise PolicyFileError(
+                f"{e}; nor is {str(path)!r} a policy the package ships (its names: "
+                f"{', '.join(shipped_policies()) or 'none'})"
+            ) from e
         raise
     action_dim = loaded.actor.action_dim
     if name == HARDWARE_NAME and action_dim != HARDWARE_ACTION_DIM:

@@ -21,6 +21,15 @@
 #   0.1 N m and the LQR weight 10, against 44.8 s with noise 0.2 and 43.3 s (seeds 5-9)
 #   without driving it; with noise 0.2 its first swing-up from rest stalled in the folded
 #   state (link 1 up, link 2 down) for 2-5 s in 4 of the 10 runs of its measured-latency row.
+# - the AR-EAPO warm start from the project's policy trained in the twin
+#   (ar_eapo_policy/models/pendubot_twin, 14 M steps of `env.scheme: twin_icra2025`):
+#   rolled through the rollout model at the first call and after each of the loop's
+#   resets, it seeds the plan with a swing-up that does not stall in the folded state.
+#   Fixed 1 ms latency: 47.5 s against 45.4 s without it on seeds 0-9, 47.1 against
+#   46.2 s on seeds 10-19; at 256 samples 47.0 against 45.9 s (seeds 0-9). The same
+#   warm start from the acrobot's twin policy or the official hardware one cost the
+#   acrobot 3-4 s (more limit resets): acrobot_twin has none
+#   (results/leaderboard_twin_ablation/README.md, "The AR-EAPO warm start").
 extends: pendubot_robust_hardware.yaml
 controller_dt: 0.006
 passive_torque: 0.5         # [N m] on the passive joint: the rules' allowance
@@ -37,3 +46,6 @@ estimator:
   velocity_filter: none
   position_gain: 0.0
   delay_estimate: false
+warm_start:
+  name: ar_eapo
+  policy: pendubot_twin       # ar_eapo_policy/models/pendubot_twin (a shipped policy's name)

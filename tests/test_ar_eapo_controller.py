@@ -254,6 +254,27 @@ def test_without_policy_uses_the_projects_own_or_says_how_to_pass_one(
     assert controller.policy.path == (own / "model.zip").resolve()
 
 
+def test_a_shipped_policy_by_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A bare name that is no path here names a folder under ar_eapo_policy/models; a
+    path of that name in the working directory wins; an unknown name lists the shipped."""
+    models = tmp_path / "models"
+    shipped = models / "pendubot_other"
+    shipped.mkdir(parents=True)
+    for name in ("model.zip", "vec_normalize_env.pkl"):
+        (shipped / name).write_bytes((official_dir("pendubot") / name).read_bytes())
+    monkeypatch.setattr(ctl, "MODELS_DIR", models)
+    monkeypatch.chdir(tmp_path)
+    assert ctl.shipped_policies() == ("pendubot_other",)
+    assert ctl.resolve_policy_path("pendubot_other") == shipped
+    controller = make_ar_eapo_controller("pendubot", overrides=["policy=pendubot_other", "vmax=30"])
+    assert controller.policy.path == (shipped / "model.zip").resolve()
+    with pytest.raises(PolicyFileError, match=r"nor is 'pendubot_twn' a policy.*pendubot_other"):
+        make_ar_eapo_controller("pendubot", policy="pendubot_twn")
+    local = tmp_path / "pendubot_other"
+    local.mkdir()
+    assert ctl.resolve_policy_path("pendubot_other") == Path("pendubot_other")
+
+
 def test_errors_for_robot_state_and_goal() -> None:
     with pytest.raises(ValueError, match="acrobot, pendubot"):
         make_ar_eapo_controller("double_pendulum", policy=official_dir("pendubot"))
