@@ -31,7 +31,10 @@ niceness ``--load-nice``, default 0, whatever the benchmark's priority), the ord
 alternating from round to round (``--loaded-only``: the loaded blocks alone); ``--warmup``
 calls precede every block. Reported per configuration and load: median, p99 and max latency
 [ms] and the deadline misses (count and share); the ``loaded / idle`` ratios of the median
-and the p99 compare the blocks of the same run. The machine, the load average and the
+and the p99 compare the blocks of the same run. ``--reset-every N`` jumps the loop's clock
+by a reset's 1 s before every N-th timed call, as the ICRA 2025 loop's resets do, so the
+controller's detector re-seeds its plan in that call (a warm start's policy rollout runs
+there); those calls are also reported apart. The machine, the load average and the
 priority each child applied are printed. The Markdown summary goes to ``--out`` (default
 ``results/benchmark_deadline.md``) and its rows to the JSON file beside it; an existing
 summary is kept unless ``--force`` (start anew) or ``--append`` (add this command's rows to
@@ -117,6 +120,12 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     )  # fmt: skip
     p.add_argument("--loaded-only", action="store_true", help="time no idle blocks")
     p.add_argument(
+        "--reset-every", type=int, default=0,
+        help="jump the loop's clock by a reset's 1 s before every N-th timed call, so the "
+        "controller re-seeds its plan there (the warm start's call), and report those "
+        "calls apart (default 0: no resets)",
+    )  # fmt: skip
+    p.add_argument(
         "--override", action="append", default=[],
         help="more KEY=VALUE config overrides, applied to every controller",
     )  # fmt: skip
@@ -132,9 +141,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p.add_argument("--json", action="store_true", help="print the result as JSON last")
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)  # a child's job file
     args = p.parse_args(argv)
-    for name in ("calls", "rounds", "warmup", "load_procs"):
+    for name in ("calls", "rounds", "warmup", "load_procs", "reset_every"):
         value = getattr(args, name)
-        if value < (0 if name in ("warmup", "load_procs") else 1):
+        if value < (0 if name in ("warmup", "load_procs", "reset_every") else 1):
             raise UsageError(f"--{name.replace('_', '-')} must be positive, got {value}")
     for name in ("samples", "horizon", "xla_threads"):
         if any(v < 1 for v in getattr(args, name) or []):
@@ -237,9 +246,15 @@ def markdown(result: dict[str, Any]) -> str:
         "t)`, paced as the hardware loop paces it (busy-wait to the period). A miss is a "
         "call slower than the period.",
         "",
+        "The column 'after a reset' (commands with `--reset-every N`): every N-th timed "
+        "call follows a 1 s jump of the loop's clock, as after one of the loop's resets, so "
+        "the controller re-seeds its plan there (its warm start runs in that call); those "
+        "calls' median and max [ms] and misses, also counted in the row's other columns.",
+        "",
         "| config | K | H | period [ms] | threads | priority | load | median [ms] | p99 [ms] "
-        "| max [ms] | misses | p99 < period | loaded/idle median | loaded/idle p99 |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| max [ms] | misses | p99 < period | after a reset | loaded/idle median "
+        "| loaded/idle p99 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in result["rows"]:
         for phase in ("idle", "loaded"):
@@ -251,12 +266,19 @@ def markdown(result: dict[str, Any]) -> str:
                 if phase == "loaded" and "ratio_p99" in row
                 else ("", "")
             )
+            a = p.get("after_reset")
+            after = (
+                f"{a['median_ms']:.2f} / {a['max_ms']:.2f} ({a['misses']} / {a['calls']})"
+                if a
+                else ""
+            )
             lines.append(
                 f"| {row['config']} | {row['samples']} | {row['horizon']} | "
                 f"{row['period_ms']:g} | {row['threads']} | {row['priority']} | {phase} | "
                 f"{p['median_ms']:.2f} | {p['p99_ms']:.2f} | {p['max_ms']:.2f} | "
                 f"{p['misses']} / {p['calls']} ({100 * p['miss_share']:.1f} %) "
-                f"| {'yes' if p['p99_ms'] < row['period_ms'] else 'no'} | {ratio[0]} | {ratio[1]} |"
+                f"| {'yes' if p['p99_ms'] < row['period_ms'] else 'no'} | {after} "
+                f"| {ratio[0]} | {ratio[1]} |"
             )
     lines += ["", "## What meets the target under load", "", *meets_target(result["rows"])]
     sources = {row["robot"]: row["states"] for row in result["rows"]}
@@ -325,6 +347,7 @@ def run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         "rounds": args.rounds, "warmup": args.warmup, "load_procs": args.load_procs,
         "load_nice": args.load_nice, "overrides": list(args.override), "states": args.states,
         "phases": ["loaded"] if args.loaded_only else ["idle", "loaded"],
+        "reset_every": args.reset_every,
     }  # fmt: skip
     n_rows = len(args.config) * len(args.samples) * len(args.horizon or [0])
     n_rows *= len(args.period or [0])

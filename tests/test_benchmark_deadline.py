@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -48,6 +49,23 @@ def test_calls_are_paced_like_the_hardware_loop():
     # the state is the recording's row at the loop's time (0.002 s rows, wrapping around)
     for t_call, x in seen:
         np.testing.assert_array_equal(x, states[round(t_call / bench.STATES_DT) % 10])
+
+
+def test_a_reset_gap_before_every_nth_call():
+    clock = StepClock(0.001)
+    times: list[float] = []
+    deadline.paced_calls(
+        lambda x, t: times.append(t), np.zeros((10, 4)), 0.005, 7, t0=0.0, clock=clock,
+        reset_every=3,
+    )  # fmt: skip
+    steps = np.diff(times)
+    # the clock jumps by the reset's 1 s before calls 2 and 5, and only there
+    jumped = steps > deadline.RESET_GAP
+    assert jumped.tolist() == [False, True, False, False, True, False]
+    assert np.all(steps[~jumped] < 0.01)
+    mask = deadline.reset_calls(7, 3)
+    assert np.flatnonzero(mask).tolist() == [2, 5]
+    assert not deadline.reset_calls(7, 0).any()
 
 
 def test_misses_are_calls_slower_than_the_period():
@@ -94,11 +112,16 @@ def test_a_tiny_run_reports_both_loads(tmp_path, capsys):
     argv = [
         "--config", "acrobot_hardware", "--samples", "16", "--calls", "6", "--rounds", "2",
         "--warmup", "2", "--load-procs", "1", "--horizon", "4", "--xla-threads", "1",
-        "--priority", "nice:19", "--out", str(out), "--json",
+        "--priority", "nice:19", "--out", str(out), "--json", "--reset-every", "3",
     ]  # fmt: skip
     assert bench.main(argv) == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     (row,) = result["rows"]
+    # every 3rd timed call follows a reset's gap: 2 of each block's 6, 4 of a load's 12;
+    # the planner's detector saw each gap (and the first call of a block after the last)
+    assert row["reset_every"] == 3
+    assert all(row[phase]["after_reset"]["calls"] == 4 for phase in ("idle", "loaded"))
+    assert row["detections"] >= 8
     assert (row["robot"], row["samples"], row["horizon"], row["period_ms"]) == (
         "acrobot", 16, 4, 5.0,
     )  # fmt: skip
@@ -113,6 +136,8 @@ def test_a_tiny_run_reports_both_loads(tmp_path, capsys):
     text = out.read_text()
     assert "| acrobot_hardware | 16 | 4 | 5 | 1 | nice:19 | loaded |" in text
     assert "benchmark_deadline.py" in text and "What meets the target" in text
+    # the calls after a reset, apart: median / max (misses / calls)
+    assert re.search(r"\| [\d.]+ / [\d.]+ \(\d / 4\) \|", text)
     with pytest.raises(SystemExit):  # an existing summary is kept
         bench.main(argv)
     # --append adds a command's rows (here loaded blocks alone) to those in the JSON file

@@ -169,6 +169,11 @@ class Load:
         self.procs = []
 
 
+#: The clock gap [s] of a reset in ``paced_calls``: the ICRA 2025 loop's reset length,
+#: during which the reset wrapper's PID, not the controller, drives the robot.
+RESET_GAP = 1.0
+
+
 def paced_calls(
     call: Callable[[np.ndarray, float], Any],
     states: np.ndarray,
@@ -176,12 +181,20 @@ def paced_calls(
     n: int,
     t0: float,
     clock: Callable[[], float] = time.perf_counter,
+    reset_every: int = 0,
 ) -> tuple[np.ndarray, float]:
     """``n`` calls paced like the hardware loop; returns their wall times [s] and the loop
-    time ``t`` [s] after them (the sum of the step durations, from ``t0``)."""
+    time ``t`` [s] after them (the sum of the step durations, from ``t0``).
+
+    ``reset_every`` > 0: before every ``reset_every``-th call (calls ``reset_every - 1``,
+    ``2 reset_every - 1``, ...) the loop's clock jumps by :data:`RESET_GAP`, as after one
+    of the loop's resets, so the controller's detector sees the gap and re-seeds its plan
+    in that call (:func:`reset_calls` marks them)."""
     walls = np.empty(n)
     t = t0
     for i in range(n):
+        if reset_every > 0 and (i + 1) % reset_every == 0:
+            t += RESET_GAP
         start = clock()
         x = states[round(t / STATES_DT) % len(states)]
         call(x, t)
@@ -190,6 +203,12 @@ def paced_calls(
             pass
         t += clock() - start
     return walls, t
+
+
+def reset_calls(n: int, reset_every: int) -> np.ndarray:
+    """Which of ``n`` calls of ``paced_calls(..., reset_every=...)`` follow a reset gap."""
+    i = np.arange(n)
+    return (i + 1) % reset_every == 0 if reset_every > 0 else np.zeros(n, dtype=bool)
 
 
 def summarize(walls: np.ndarray, period: float) -> dict[str, Any]:
@@ -235,12 +254,16 @@ def measure_one(
     states, source = states_for(robot)
     walls: dict[str, list[np.ndarray]] = {phase: [] for phase in spec["phases"]}
     t = 0.0
+    every = int(spec.get("reset_every", 0))
     for r in range(spec["rounds"]):
         order = spec["phases"] if r % 2 == 0 else spec["phases"][::-1]
         for phase in order:
             with Load(spec["load_procs"] if phase == "loaded" else 0, spec["load_nice"]):
                 _, t = paced_calls(guard.get_control_output_, states, period, spec["warmup"], t)
-                w, t = paced_calls(guard.get_control_output_, states, period, spec["calls"], t)
+                w, t = paced_calls(
+                    guard.get_control_output_, states, period, spec["calls"], t,
+                    reset_every=every,
+                )  # fmt: skip
             walls[phase].append(w)
     row: dict[str, Any] = {
         "config": config,
@@ -252,12 +275,19 @@ def measure_one(
         "states": source,
     }
     for phase, blocks in walls.items():
-        row[phase] = summarize(np.concatenate(blocks), period)
+        w = np.concatenate(blocks)
+        row[phase] = summarize(w, period)
+        if every > 0:  # the re-seeding calls after a gap, apart: also within the above
+            mask = np.concatenate([reset_calls(len(b), every) for b in blocks])
+            row[phase]["after_reset"] = summarize(w[mask], period)
+    if every > 0:
+        row["reset_every"] = every
     if "idle" in row and "loaded" in row:
         row["ratio_median"] = row["loaded"]["median_ms"] / row["idle"]["median_ms"]
         row["ratio_p99"] = row["loaded"]["p99_ms"] / row["idle"]["p99_ms"]
     stats = guard.stats()
     row["guard_overruns"] = stats["events"]["overrun"]
+    row["detections"] = planner.n_detections  # the resets the planner's detector saw
     # a safe answer skips the planner (a stale or non-finite state): it must not happen here
     row["guard_safe_calls"] = stats["safe_calls"] - stats["events"]["overrun_stop"]
     return row

@@ -72,7 +72,7 @@ stages:
     published: {table: simulation_v2}
   - stage: hardware (ICRA 2025)
     robot: pendubot
-    submit: "[`con_vimppi_pendubot.py`](scripts/realaigym/real_hardware/con_vimppi_pendubot.py) (`configs/pendubot_twin.yaml`), run at SCHED_FIFO with one XLA thread, the passive joint driven within 0.5 N m (issue 31)"
+    submit: "[`con_vimppi_pendubot.py`](scripts/realaigym/real_hardware/con_vimppi_pendubot.py) (`configs/pendubot_twin.yaml`), run at SCHED_FIFO with one XLA thread, the passive joint driven within 0.5 N m, warm-started by the project's twin-trained AR-EAPO policy (issue 31)"
     ours:
       summary: results/leaderboard_twin/pendubot/summary.csv
       row: vimppi-twin

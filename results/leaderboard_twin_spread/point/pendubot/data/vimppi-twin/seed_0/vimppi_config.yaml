@@ -54,8 +54,8 @@ detector:
   name: call_gap
   threshold: 0.02
 warm_start:
-  name: zero
-  policy: null
+  name: ar_eapo
+  policy: pendubot_twin
   vmax: null
 stabilizer:
   name: lqr
