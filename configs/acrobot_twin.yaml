@@ -10,7 +10,8 @@
 #   5 ms; the acrobot 31.2 s at 6 ms, 30.5 s at 8 ms, about 29 s at 5 ms (the ablation);
 # - 1024 samples: the largest K whose call p99 stays below a 5 ms period on a loaded
 #   2-core machine (SCHED_FIFO, one XLA thread: results/benchmark_deadline.md; with the
-#   passive joint driven, results/benchmark_deadline_twin.md: p99 4.3 ms at 6 ms);
+#   passive joint driven, results/benchmark_deadline_twin.md: p99 4.8-5.6 ms at 6 ms,
+#   with a reset every 100 calls);
 # - the measured velocities as they come (no observer, no delay estimate): with the
 #   latency charged as measured, at 6 ms, the observer's delay estimate ran to its
 #   50 ms bound and the runs collapsed (pendubot seed 1: 1.2 s kept, 44.1 s without the
