@@ -286,8 +286,9 @@ class WarmStartConfig:
         name: ``zero`` (the paper's), ``keep`` (the time-shifted plan) or a generator
             a package registers (``ar_eapo``: the AR-EAPO policy rolled through the
             rollout model; ``vimppi_controller.warm_start``).
-        policy: (``ar_eapo`` only) a ``model.zip`` or its folder; ``None`` uses the
-            project's own policy for the robot.
+        policy: (``ar_eapo`` only) a ``model.zip`` or its folder, or the name of a
+            policy the package ships under ``ar_eapo_policy/models/`` (``pendubot_twin``);
+            ``None`` uses the project's own policy for the robot.
         vmax: the policy's velocity scale [rad/s]; ``None`` takes it from the
             policy's training config.
     """
