@@ -118,7 +118,7 @@ def test_a_tiny_run_reports_both_loads(tmp_path, capsys):
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     (row,) = result["rows"]
     # every 3rd timed call follows a reset's gap: 2 of each block's 6, 4 of a load's 12;
-    # the planner's detector saw each gap (and the first call of a block after the last)
+    # the planner's detector saw each of the 8 gaps
     assert row["reset_every"] == 3
     assert all(row[phase]["after_reset"]["calls"] == 4 for phase in ("idle", "loaded"))
     assert row["detections"] >= 8
