@@ -29,7 +29,7 @@
 #   Fixed 1 ms latency: 47.5 s against 45.4 s without it on seeds 0-9, 47.1 against
 #   46.2 s on seeds 10-19; at 256 samples 47.0 against 45.9 s (seeds 0-9). The same
 #   warm start from the acrobot's twin policy or the official hardware one cost the
-#   acrobot 3-4 s (more limit resets): acrobot_twin has none
+#   acrobot about 3 s (more limit resets): acrobot_twin has none
 #   (results/leaderboard_twin_ablation/README.md, "The AR-EAPO warm start").
 extends: pendubot_robust_hardware.yaml
 controller_dt: 0.006
