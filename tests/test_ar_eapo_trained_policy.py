@@ -60,9 +60,9 @@ def test_trained_policy_swings_up_from_rest(robot):
     ],
 )
 def test_twin_trained_pendubot_policy_keeps_the_top_in_the_twin(policy):
-    """The twin-trained 2-D policies (14 M and 17 M steps), run as the hardware entry runs
+    """The twin-trained 2-D policies (14 M and 50 M steps), run as the hardware entry runs
     them, in a full 60 s run of the ICRA 2025 stage on the twin (seed 0): they swing up
-    after every reset and keep more than 40 s (the leaderboard rows: 42.85 and 44.47 s;
+    after every reset and keep more than 40 s (the leaderboard rows: 42.85 and 44.48 s;
     the official hardware policy 42.66 s). A float32 actor, so bounded, not exact."""
     from ar_eapo_policy.controller import make_ar_eapo_hardware_controller
     from vimppi_controller.harness.scoring import number_of_swingups, uptime
