@@ -57,6 +57,11 @@ SCHEMES = ("official", "simulation_v3", "twin_icra2025")
 #: only (``(1,)``).
 PER_JOINT_SCHEMES = ("twin_icra2025",)
 
+#: ``EnvConfig.limit_reset``: how the JAX trainer treats a limit reset, and the schemes
+#: that have limit resets.
+LIMIT_RESET_MODES = ("truncate", "continue")
+LIMIT_RESET_SCHEMES = ("twin_icra2025",)
+
 
 @dataclass(frozen=True)
 class EnvConfig:
@@ -92,6 +97,13 @@ class EnvConfig:
             of its uncertain parameters (``twin_icra2025``; 0: the fitted twin).
         twin: the twin to train on, a YAML path or a shipped name (``twin_icra2025``;
             ``None``: ``configs/twin/<robot>.yaml``).
+        limit_reset: what the JAX trainer makes of a limit reset (``twin_icra2025``,
+            whose loop resets the robot when ``|q| > 3.5 pi`` or ``|dq| > 20 rad/s``):
+            ``truncate`` (the episode ends as a timeout, bootstrapped from the state
+            before the reset, so the policy never pays for one) or ``continue`` (the
+            reset is a transition the policy caused: the step's reward adds the cost of
+            the states of the reset phase net of the average reward, and the next value
+            is that of the state after the reset).
     """
 
     robot: str = "pendubot"
@@ -114,6 +126,7 @@ class EnvConfig:
     passive_torque: float = 0.5
     randomisation_scale: float = 1.0
     twin: str | None = None
+    limit_reset: str = "truncate"
 
     @property
     def action_dim(self) -> int:
@@ -160,6 +173,17 @@ class EnvConfig:
             raise ValueError(
                 f"passive_torque ({self.passive_torque!r} Nm) must not exceed max_torque "
                 f"({self.max_torque!r} Nm); the rules allow 0.5 Nm on the passive joint"
+            )
+        if self.limit_reset not in LIMIT_RESET_MODES:
+            raise ValueError(
+                f"unknown env.limit_reset {self.limit_reset!r}: choose one of "
+                f"{', '.join(LIMIT_RESET_MODES)}"
+            )
+        if self.limit_reset != "truncate" and self.scheme not in LIMIT_RESET_SCHEMES:
+            raise ValueError(
+                f"env.limit_reset {self.limit_reset!r} needs limit resets: only scheme "
+                f"{', '.join(LIMIT_RESET_SCHEMES)} has them; leave it 'truncate' for "
+                f"scheme {self.scheme!r}"
             )
         if self.twin is not None and not (isinstance(self.twin, str) and self.twin.strip()):
             raise ValueError(

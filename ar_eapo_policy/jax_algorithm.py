@@ -341,6 +341,7 @@ def _rollout(
     key: Any,
 ) -> tuple[TrainState, Rollout, Any]:
     params = state.params
+    rho_r = state.averages.rho_r.astype(_F32)
 
     def body(carry: tuple[Any, ...], k: Any) -> tuple[tuple[Any, ...], Rollout]:
         env_state, last_obs, last_starts, rms = carry
@@ -353,22 +354,27 @@ def _rollout(
         env_state, out = env_module(env_cfg).step(env_cfg, p, env_state, a, k_env)
         rms = rms_update(rms, out.obs)
         obs = normalize(rms, out.obs)
-        # timeouts (every episode end here): bootstrap with the terminal observation's values
+        # timeouts (every other episode end): bootstrap with the terminal observation's
+        # values. A reset seen through (``out.through``) is a transition instead: to the
+        # state after it, its phase's rewards net of the average added (the GAE takes
+        # off one period's average, the phase's periods are taken off here).
+        timeout = out.done & ~out.through
         v_end, ve_end = jax.lax.cond(
-            jnp.any(out.done),
+            jnp.any(timeout),
             lambda o: critic(params, normalize(rms, o), activation),
             lambda o: (jnp.zeros(o.shape[0], _F32), jnp.zeros(o.shape[0], _F32)),
             out.terminal_obs,
         )
         reward = out.reward.astype(_F32)
+        phase = out.through_reward.astype(_F32) - rho_r * out.through_periods.astype(_F32)
         record = Rollout(
             obs=last_obs,
             actions=a,
-            rewards=reward + jnp.where(out.done, v_end, 0.0),
+            rewards=reward + jnp.where(timeout, v_end, 0.0) + jnp.where(out.through, phase, 0.0),
             starts=last_starts,
             values=value,
             log_probs=log_prob,
-            entropy_rewards=alg.tau * (-log_prob) + jnp.where(out.done, ve_end, 0.0),
+            entropy_rewards=alg.tau * (-log_prob) + jnp.where(timeout, ve_end, 0.0),
             entropy_values=entropy_value,
             raw_rewards=reward,
             dones=out.done,
@@ -377,7 +383,7 @@ def _rollout(
             perturbed=out.perturbed,
             up=out.up,
         )
-        return (env_state, obs, out.done, rms), record
+        return (env_state, obs, timeout, rms), record
 
     keys = jax.random.split(key, alg.n_steps)
     (env_state, last_obs, last_starts, rms), roll = jax.lax.scan(
@@ -504,7 +510,7 @@ def iteration(
         beta, trace = _average_step(alg, trace)
         rho_r = rho_r + beta * (mean_reward - rho_r)
         rho_e = rho_e + beta * (alg.tau * mean_entropy - rho_e)
-    last_dones = roll.dones[-1]
+    last_dones = state.last_starts  # the rollout's last step ended in a timeout
     adv, ret = differential_gae(
         roll.rewards - rho_r.astype(_F32), roll.values, roll.starts, last_v, last_dones,
         alg.gae_lambda,

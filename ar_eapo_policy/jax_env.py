@@ -119,6 +119,13 @@ class StepResult(NamedTuple):
         perturbed: ``(n,)`` bool, the episode ended by a reset phase.
         up: ``(n,)`` bool, the end-effector of the state the step reached is above
             the competition's line ``0.9 (l1 + l2)``.
+        through: ``(n,)`` bool, the episode ended by a reset that the trainer sees
+            through (``EnvConfig.limit_reset`` ``continue``): not a timeout, ``obs`` is
+            the next state, reached ``through_periods`` periods later.
+        through_reward: ``(n,)`` the summed state reward of the limit reset's phase
+            (0 elsewhere).
+        through_periods: ``(n,)`` int32 control periods of the limit reset's phase
+            (0 elsewhere).
     """
 
     obs: Any
@@ -129,6 +136,9 @@ class StepResult(NamedTuple):
     episode_length: Any
     perturbed: Any
     up: Any
+    through: Any
+    through_reward: Any
+    through_periods: Any
 
 
 def check_scheme(scheme: str) -> str:
@@ -474,4 +484,7 @@ def step(
         episode_length=steps,
         perturbed=perturb,
         up=m.ee_height_terms(p, x_reached[..., 0], x_reached[..., 1], jnp) > 0.9 * (p.l1 + p.l2),
+        through=jnp.zeros(n, bool),  # no limit resets in these schemes
+        through_reward=jnp.zeros(n, r.dtype),
+        through_periods=jnp.zeros(n, jnp.int32),
     )

@@ -42,7 +42,10 @@ Pure functions on ``n`` environments with an explicit leading axis, as
   capped at 3 N m, error history kept over the run) plus the gravity compensation of
   model_1.0 drives both motors toward a random state (angles ``U(-pi, pi)``,
   velocities 0), through the same sensing and actuation. A reset ends the episode (a
-  truncation) and the next one starts where the reset left the pendulum. The loop's
+  truncation) and the next one starts where the reset left the pendulum; with
+  ``limit_reset: continue`` a limit reset is instead reported as a transition through
+  the reset phase (``StepResult.through``, its phase's reward and periods), which the
+  trainer charges to the policy that caused it. The loop's
   safety stop (measured ``|dq| > 25`` or ``|q| > 4 pi``) ends the run. The reward is
   the existing schemes' on the true state, with ``R`` on both joints' torques.
 
@@ -358,42 +361,47 @@ def reset_phase(
     tau: Any,
     goal: Any,
     pid: tuple[Any, Any, Any],
-) -> tuple[Any, Any, Any, tuple[Any, Any, Any]]:
+) -> tuple[Any, Any, Any, tuple[Any, Any, Any], Any]:
     """A whole reset: ``reset_phase_steps(reset_length, dt)`` control periods of
     :func:`reset_pid`, each through the twin's sensing and actuation.
 
     Arrays of ``m`` environments (any ``m``); returns ``(x, x_meas, tau, pid)`` at the
-    first call after the reset.
+    first call after the reset, and the reward of the phase's states summed over its
+    periods ``(m,)`` (the state cost only: the reset's torques are not the policy's).
     """
     p = env_plant(tp, draw)
     n_steps = jax_env.reset_phase_steps(cfg.reset_length, cfg.dt)
+    no_torque = jnp.zeros_like(x[..., :2])
 
     def body(_: int, c: tuple[Any, ...]) -> tuple[Any, ...]:
-        x, x_meas, tau, pid = c
+        x, x_meas, tau, pid, total = c
         command, pid = reset_pid(tp, x_meas, goal, pid)
         x_meas = sense(tp, x)
         x, tau = plant_period(cfg, p, x, tau, command, draw.lag)
-        return x, x_meas, tau, pid
+        return x, x_meas, tau, pid, total + reward(cfg, x, no_torque)
 
-    return jax.lax.fori_loop(0, n_steps, body, (x, x_meas, tau, pid))
+    zero = jnp.zeros_like(x[..., 0])
+    x, x_meas, tau, pid, total = jax.lax.fori_loop(0, n_steps, body, (x, x_meas, tau, pid, zero))
+    return x, x_meas, tau, pid, total
 
 
 def _reset_phases(
     cfg: EnvConfig, tp: TwinParams, state: TwinEnvState, due: Any, key: Any
-) -> TwinEnvState:
+) -> tuple[TwinEnvState, Any]:
     """:func:`reset_phase` on the environments where ``due`` (``(n,)`` bool), each toward
-    a random target (angles ``U(-pi, pi)``), gathered into :data:`RESET_SLOTS` slots."""
+    a random target (angles ``U(-pi, pi)``), gathered into :data:`RESET_SLOTS` slots.
+    Returns the state and each phase's summed state reward ``(n,)`` (0 where not due)."""
     n = cfg.n_envs
     slots = min(RESET_SLOTS, n)
     goal = jax.random.uniform(key, (n, 2), state.x.dtype, -math.pi, math.pi)
 
-    def body(c: tuple[Any, Any]) -> tuple[Any, Any]:
-        st, pending = c
+    def body(c: tuple[Any, Any, Any]) -> tuple[Any, Any, Any]:
+        st, pending, phase_reward = c
         idx = jnp.nonzero(pending, size=slots, fill_value=n)[0]
         take = jnp.minimum(idx, n - 1)
         draw = TwinDraw(*(v[take] for v in st.draw))
         pid = (st.pid_sum[take], st.pid_last[take], st.pid_count[take])
-        x, xm, tau, (s, last, count) = reset_phase(
+        x, xm, tau, (s, last, count), total = reset_phase(
             cfg, tp, draw, st.x[take], st.x_meas[take], st.tau[take], goal[take], pid
         )
 
@@ -408,10 +416,11 @@ def _reset_phases(
             pid_last=put(st.pid_last, last),
             pid_count=put(st.pid_count, count),
         )
-        return st, pending.at[idx].set(False, mode="drop")
+        return st, pending.at[idx].set(False, mode="drop"), put(phase_reward, total)
 
-    state, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), body, (state, due))
-    return state
+    zero = jnp.zeros(n, state.x.dtype)
+    state, _, phase_reward = jax.lax.while_loop(lambda c: jnp.any(c[1]), body, (state, due, zero))
+    return state, phase_reward
 
 
 # ---------------------------------------------------------------------------
@@ -506,10 +515,10 @@ def step(
     shift = RESETS.reset_length if RESETS.shift_after_limit_reset else 0.0
     reset_times = jnp.where(limit[:, None] & later, state.reset_times + shift, state.reset_times)
     st = state._replace(x=x, x_meas=x_meas, tau=tau, reset_times=reset_times)
-    st = jax.lax.cond(
+    st, phase_reward = jax.lax.cond(
         jnp.any(perturb),
         lambda s: _reset_phases(cfg, tp, s, perturb, k_target),
-        lambda s: s,
+        lambda s: (s, jnp.zeros(n, dtype)),
         st,
     )
     n_phase = jax_env.reset_phase_steps(cfg.reset_length, cfg.dt)
@@ -550,6 +559,9 @@ def step(
         episode_length=steps,
         perturbed=perturb,
         up=up,
+        through=limit if cfg.limit_reset == "continue" else jnp.zeros(n, bool),
+        through_reward=jnp.where(limit, phase_reward, 0.0),
+        through_periods=jnp.where(limit, n_phase, 0).astype(jnp.int32),
     )
 
 

@@ -148,6 +148,7 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
     x_meas = np_sense(twin, x)
     n_phase = jax_env.reset_phase_steps(cfg.reset_length, dt)
     start = None
+    phase_cost = 0.0  # the reset's states' quadratic cost, as the reward weighs it
     for k in range(3 + n_phase + 1):
         t = k * dt
         u = wrapper.get_control_output(x_meas, t)
@@ -159,9 +160,13 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
             break
         x_meas = np_sense(twin, x)
         x, tau = np_period(twin, p, x, tau, u, lag, dt)
+        if start is not None:
+            e = np.array([x[0] - math.pi, x[1], x[2], x[3]])
+            e[:2] = (e[:2] + math.pi) % (2 * math.pi) - math.pi
+            phase_cost += float(np.sum(np.asarray(cfg.Q) * e * e))
     x0, xm0, tau0 = start
     zeros = (jnp.zeros((1, 2)), jnp.zeros((1, 2)), jnp.zeros(1, jnp.int32))
-    xj, xmj, tauj, _ = tw.reset_phase(
+    xj, xmj, tauj, _, total = tw.reset_phase(
         cfg, tp, tw.fitted_draw(tp, 1), jnp.asarray([x0]), jnp.asarray([xm0]),
         jnp.asarray([tau0]), jnp.asarray([goal[:2]]), zeros,
     )  # fmt: skip
@@ -169,6 +174,8 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
     np.testing.assert_allclose(np.asarray(xmj[0]), x_meas, atol=1e-12)
     np.testing.assert_allclose(np.asarray(tauj[0]), tau, rtol=1e-9, atol=1e-9)
     assert abs(x[0] - goal[0]) < 0.3  # the reset reached its target
+    # the phase's reward: its states' cost only (the reset's torques are not the policy's)
+    np.testing.assert_allclose(float(total[0]), -cfg.reward_scale * phase_cost, rtol=1e-9)
 
 
 def test_reset_pid_keeps_its_memory_and_caps_the_position_term():
@@ -287,6 +294,67 @@ def test_runs_have_the_scheduled_and_the_limit_resets():
     np.testing.assert_allclose(np.asarray(state.reset_times[1]), np.asarray(times[1]) + 1.0)
     assert float(jnp.max(jnp.abs(state.x[:, :2]))) < 3.5 * math.pi  # pulled back in range
     assert state.steps.tolist() == [0, 0]
+    # by default both are timeouts to the trainer; the limit reset's phase is reported
+    assert out.through.tolist() == [False, False]
+    assert out.through_periods.tolist() == [0, n_phase]
+    assert float(out.through_reward[0]) == 0.0 and float(out.through_reward[1]) < 0.0
+
+
+def test_a_limit_reset_seen_through_is_a_transition_to_the_state_after_it():
+    """``limit_reset: continue``: the step that ran out of bounds is not a timeout; its
+    reward adds the reset phase's reward net of the average over the phase's periods,
+    the next value is that of the state after the reset. A scheduled reset stays a
+    timeout, bootstrapped from the state before it."""
+    from ar_eapo_policy import jax_algorithm as ja
+
+    policy = PolicyConfig(pi=(8, 8), vf=(8, 8))
+    alg = AlgorithmConfig(n_steps=2, batch_size=4, n_epochs=1)
+    rows = {}
+    for mode in ("truncate", "continue"):
+        cfg = twin_cfg("pendubot", n_envs=2, dt=0.01, limit_reset=mode)
+        tp = tw.twin_params(cfg)
+        st = ja.init_state(cfg, policy, tp, seed=0)
+        env = st.env
+        times = jnp.asarray([[0.001] + [30.0] * 9, [50.0 + i for i in range(10)]])
+        x = jnp.asarray([[0.0, 0.0, 0.0, 0.0], [11.5, 0.0, 0.0, 0.0]])  # env 1 out of range
+        env = env._replace(x=x, x_meas=tw.sense(tp, x), t=jnp.zeros(2), reset_times=times,
+                           reset_index=jnp.zeros(2, jnp.int32))  # fmt: skip
+        rho = jnp.asarray(-0.25, st.averages.rho_r.dtype)
+        st = st._replace(
+            env=env,
+            last_obs=ja.normalize(st.rms, tw.observe(cfg, env)),
+            last_starts=jnp.zeros(2, bool),
+            averages=st.averages._replace(rho_r=rho),
+        )
+        key = jax.random.PRNGKey(4)
+        _, roll, _ = ja._rollout(cfg, alg, policy.activation, tp, st, key)
+        # the environment's own step with the same keys and actions
+        k_env = jax.random.split(jax.random.split(key, alg.n_steps)[0])[1]
+        _, out = tw.step(cfg, tp, env, roll.actions[0], k_env)
+        rms = ja.rms_update(st.rms, out.obs)  # the statistics the rollout's first step used
+        v_end, _ = ja.critic(st.params, ja.normalize(rms, out.terminal_obs), policy.activation)
+        rows[mode] = (roll, out, v_end)
+    n_phase = jax_env.reset_phase_steps(1.0, 0.01)
+    roll, out, v_end = rows["truncate"]
+    assert out.done.tolist() == [True, True] and out.through.tolist() == [False, False]
+    timeout = np.asarray(out.reward + v_end)
+    np.testing.assert_allclose(np.asarray(roll.rewards[0]), timeout, rtol=1e-5)
+    assert np.asarray(roll.starts[1]).tolist() == [True, True]
+    roll, out, v_end = rows["continue"]
+    assert out.through.tolist() == [False, True] and out.through_periods.tolist() == [0, n_phase]
+    want = float(out.reward[1]) + float(out.through_reward[1]) + 0.25 * n_phase
+    np.testing.assert_allclose(float(roll.rewards[0, 1]), want, rtol=1e-5)
+    timeout = float(out.reward[0] + v_end[0])
+    np.testing.assert_allclose(float(roll.rewards[0, 0]), timeout, rtol=1e-5)
+    assert np.asarray(roll.starts[1]).tolist() == [True, False]  # env 1 goes on
+    assert np.asarray(roll.dones[0]).tolist() == [True, True]  # both episodes still counted
+
+
+def test_limit_reset_setting_is_checked():
+    with pytest.raises(ValueError, match=r"unknown env\.limit_reset 'ignore'.*truncate, continue"):
+        twin_cfg(limit_reset="ignore")
+    with pytest.raises(ValueError, match="only scheme twin_icra2025 has them"):
+        EnvConfig(scheme="simulation_v3", limit_reset="continue")
 
 
 # ---------------------------------------------------------------------------
