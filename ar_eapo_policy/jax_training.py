@@ -182,7 +182,7 @@ class JaxTrainer:
         from ar_eapo_policy.env import SwingUpVecEnv
 
         cfg = self.config
-        env_cfg = dataclasses.replace(cfg.env, scheme="official")
+        env_cfg = dataclasses.replace(cfg.env, scheme="official", limit_reset="truncate")
         venv = SwingUpVecEnv(env_cfg)
         if cfg.env.action_dim != 1:  # the saved spaces: the per-joint action of the scheme
             import gymnasium as gym

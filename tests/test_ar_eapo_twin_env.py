@@ -370,7 +370,7 @@ def twin_run(tmp_path_factory):
         seed=3,
         checkpoint_every=128,
         trainer="jax",
-        env=dataclasses.replace(base.env, n_envs=8),
+        env=dataclasses.replace(base.env, n_envs=8, limit_reset="continue"),
         algorithm=AlgorithmConfig(n_steps=16, batch_size=64, n_epochs=2),
         policy=PolicyConfig(pi=(16, 16), vf=(16, 16)),
     )
