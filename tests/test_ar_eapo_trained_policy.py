@@ -53,27 +53,30 @@ def test_trained_policy_swings_up_from_rest(robot):
 
 
 @pytest.mark.parametrize(
-    "policy",
+    ("robot", "policy"),
     [
-        "pendubot_twin",  # shipped: ar_eapo_policy/models/pendubot_twin, the warm start
-        str(ROOT / "results" / "ar_eapo_training" / "pendubot_twin"),
+        ("pendubot", "pendubot_twin"),  # shipped: ar_eapo_policy/models/pendubot_twin
+        ("pendubot", str(ROOT / "results" / "ar_eapo_training" / "pendubot_twin")),
+        ("acrobot", str(ROOT / "results" / "ar_eapo_training" / "acrobot_twin")),
     ],
 )
-def test_twin_trained_pendubot_policy_keeps_the_top_in_the_twin(policy):
-    """The twin-trained 2-D policies (14 M and 50 M steps), run as the hardware entry runs
-    them, in a full 60 s run of the ICRA 2025 stage on the twin (seed 0): they swing up
-    after every reset and keep more than 40 s (the leaderboard rows: 42.85 and 44.48 s;
-    the official hardware policy 42.66 s). A float32 actor, so bounded, not exact."""
+def test_twin_trained_policy_keeps_the_top_in_the_twin(robot, policy):
+    """The twin-trained 2-D policies, run as the hardware entry runs them, in a full 60 s
+    run of the ICRA 2025 stage on the twin (seed 0): they swing up after every reset,
+    never run into a limit reset and keep more than 40 s (the leaderboard rows: pendubot
+    42.85 s at 14 M steps and 44.48 s at 50 M; acrobot 43.34 s after its fine-tune with
+    the limit resets charged; the official hardware policies 42.66 and 34.29 s). A
+    float32 actor, so bounded, not exact."""
     from ar_eapo_policy.controller import make_ar_eapo_hardware_controller
     from vimppi_controller.harness.scoring import number_of_swingups, uptime
     from vimppi_controller.twin.protocols import protocol_for
 
-    ctrl = make_ar_eapo_hardware_controller("pendubot", policy=policy)
+    ctrl = make_ar_eapo_hardware_controller(robot, policy=policy)
     assert ctrl.policy.passive_torque_limit == 0.5 and ctrl.controller_dt == 0.01
     ctrl.init()
-    proto = protocol_for("icra2025_hardware", "pendubot", latency=2e-4)
-    res = proto.episode(ctrl, "pendubot", 0, t_final=60.0)
+    proto = protocol_for("icra2025_hardware", robot, latency=2e-4)
+    res = proto.episode(ctrl, robot, 0, t_final=60.0)
     events = res.metadata["hardware_events"]
     assert events["limit_resets"] == 0 and events["rules_clipped_calls"] == 0
-    assert uptime(res.T, res.X, "pendubot") > 40.0
-    assert number_of_swingups(res.T, res.X, "pendubot") >= 11  # from rest and after 10 resets
+    assert uptime(res.T, res.X, robot) > 40.0
+    assert number_of_swingups(res.T, res.X, robot) >= 11  # from rest and after 10 resets
