@@ -1,4 +1,5 @@
-"""The project's own JAX-trained policies (results/ar_eapo_training/<robot>_jax/): they load
+"""The project's own JAX-trained policies (results/ar_eapo_training/<robot>_jax/, and the
+2-epoch runs' <robot>_fast/): they load
 through the same loader as the official policies and do what a balancing policy does in
 the project's simulator (SB3 zip + VecNormalize, the official format)."""
 
@@ -13,12 +14,12 @@ from vimppi_controller.harness.simulator import Simulator
 from vimppi_controller.model import ee_height_terms, make_params
 
 
-def _policy(robot: str):
-    return ROOT / "results" / "ar_eapo_training" / f"{robot}_jax" / "model.zip"
+def _policy(robot: str, run: str = "jax"):
+    return ROOT / "results" / "ar_eapo_training" / f"{robot}_{run}" / "model.zip"
 
 
-def _run(robot: str, x0, t_final: float):
-    controller = make_ar_eapo_controller(robot, policy=_policy(robot))
+def _run(robot: str, x0, t_final: float, run: str = "jax"):
+    controller = make_ar_eapo_controller(robot, policy=_policy(robot, run))
     controller.init()
     res = Simulator().simulate(controller, t_final=t_final, x0=x0)
     p = make_params(robot).as_floats()
@@ -45,9 +46,11 @@ def test_trained_policy_holds_the_acrobot_upright():
     assert np.all(res.U[:, 0] == 0.0)
 
 
-@pytest.mark.parametrize("robot", ["pendubot", "acrobot"])
-def test_trained_policy_swings_up_from_rest(robot):
-    _, height = _run(robot, (0.0, 0.0, 0.0, 0.0), 4.0)
+@pytest.mark.parametrize(
+    ("robot", "run"), [("pendubot", "jax"), ("acrobot", "jax"), ("pendubot", "fast")]
+)
+def test_trained_policy_swings_up_from_rest(robot, run):
+    _, height = _run(robot, (0.0, 0.0, 0.0, 0.0), 4.0, run)
     up = np.flatnonzero(height > 0.45)
     assert up.size and height[-500:].min() > 0.45  # up within 4 s and still up for the last 1 s
 
