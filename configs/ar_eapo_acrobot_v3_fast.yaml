@@ -1,8 +1,8 @@
 # The fast variant of configs/ar_eapo_acrobot_v3.yaml: 2 epochs per update instead of 6, the
 # rest the same. On this 2-core machine (quiet) the trainer then runs 46,600 env steps/s
 # against 20,800 with 6 epochs (results/ar_eapo_training/benchmark.md), 50 M steps in 18 min.
-# Per step it learns as fast as 6 epochs on the pendubot, about half as fast on the acrobot
-# (results/ar_eapo_training/README.md, "The fast runs").
+# Per step it learns as fast as 6 epochs on the pendubot, much more slowly on the acrobot
+# (19 s at 50 M steps against 38 s; results/ar_eapo_training/README.md, "The fast runs").
 # AR-EAPO training of the acrobot policy on the simulation stage's episodes (JAX trainer).
 # Data only: see ar_eapo_policy/training.py and ar_eapo_policy/jax_env.py.
 # Hyperparameters: the official V3 policy's (shared/models/ar_eapo/acrobot/model.zip
@@ -14,7 +14,7 @@
 # and uptime per environment step over the first 1.5 M steps (6 epochs both; fewer epochs
 # learn slower per step) at 2.5x the speed, the 512-wide critic being 80 % of the update's
 # arithmetic (results/ar_eapo_training/README.md, "Choosing the settings").
-total_timesteps: 100000000     # twice the official budget: 2 epochs learn it about half as fast per step
+total_timesteps: 100000000     # twice the official budget: 2 epochs learn it much more slowly per step
 seed: 0
 checkpoint_every: 1000000
 trainer: jax

@@ -1,8 +1,8 @@
 # The fast variant of configs/ar_eapo_pendubot_v3.yaml: 2 epochs per update instead of 6, the
 # rest the same. On this 2-core machine (quiet) the trainer then runs 46,600 env steps/s
 # against 20,800 with 6 epochs (results/ar_eapo_training/benchmark.md), 50 M steps in 18 min.
-# Per step it learns as fast as 6 epochs on the pendubot, about half as fast on the acrobot
-# (results/ar_eapo_training/README.md, "The fast runs").
+# Per step it learns as fast as 6 epochs on the pendubot, much more slowly on the acrobot
+# (19 s at 50 M steps against 38 s; results/ar_eapo_training/README.md, "The fast runs").
 # AR-EAPO training of the pendubot policy on the simulation stage's episodes (JAX trainer).
 # Data only: see ar_eapo_policy/training.py and ar_eapo_policy/jax_env.py.
 # Hyperparameters: the official V3 policy's (shared/models/ar_eapo/pendubot/model.zip
