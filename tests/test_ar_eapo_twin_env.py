@@ -18,6 +18,7 @@ from ar_eapo_policy import jax_env
 from ar_eapo_policy import jax_twin_env as tw
 from ar_eapo_policy.algorithm import AlgorithmConfig, PolicyConfig
 from ar_eapo_policy.env import EnvConfig
+from ar_eapo_policy.env import reward as np_reward
 from ar_eapo_policy.training import TrainConfig, config_from_dict, load_config, train
 from vimppi_controller import model as m
 from vimppi_controller.config import ConfigError
@@ -148,7 +149,7 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
     x_meas = np_sense(twin, x)
     n_phase = jax_env.reset_phase_steps(cfg.reset_length, dt)
     start = None
-    phase_cost = 0.0  # the reset's states' quadratic cost, as the reward weighs it
+    phase_reward = 0.0  # the reset's states' reward (numpy environment's), no torque cost
     for k in range(3 + n_phase + 1):
         t = k * dt
         u = wrapper.get_control_output(x_meas, t)
@@ -161,9 +162,7 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
         x_meas = np_sense(twin, x)
         x, tau = np_period(twin, p, x, tau, u, lag, dt)
         if start is not None:
-            e = np.array([x[0] - math.pi, x[1], x[2], x[3]])
-            e[:2] = (e[:2] + math.pi) % (2 * math.pi) - math.pi
-            phase_cost += float(np.sum(np.asarray(cfg.Q) * e * e))
+            phase_reward += float(np_reward(cfg, np.asarray(x), 0.0))
     x0, xm0, tau0 = start
     zeros = (jnp.zeros((1, 2)), jnp.zeros((1, 2)), jnp.zeros(1, jnp.int32))
     xj, xmj, tauj, _, total = tw.reset_phase(
@@ -175,7 +174,7 @@ def test_reset_phase_equals_the_icra_reset_wrapper_in_the_hardware_loop(robot):
     np.testing.assert_allclose(np.asarray(tauj[0]), tau, rtol=1e-9, atol=1e-9)
     assert abs(x[0] - goal[0]) < 0.3  # the reset reached its target
     # the phase's reward: its states' cost only (the reset's torques are not the policy's)
-    np.testing.assert_allclose(float(total[0]), -cfg.reward_scale * phase_cost, rtol=1e-9)
+    np.testing.assert_allclose(float(total[0]), phase_reward, rtol=1e-9)
 
 
 def test_reset_pid_keeps_its_memory_and_caps_the_position_term():
