@@ -45,6 +45,7 @@ if (Path(__file__).resolve().parents[1] / "vimppi_controller").is_dir():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # a checkout: its sources
 
 from ar_eapo_policy.training import load_config, train
+from vimppi_controller.deadline import thread_env
 from vimppi_controller.errors import exit_on_input_error
 
 
@@ -78,9 +79,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--threads must be at least 1, got {args.threads}")
     torch.set_num_threads(args.threads)
     if args.single_thread:  # read when JAX starts its CPU backend, which has not happened yet
-        os.environ["XLA_FLAGS"] = (
-            os.environ.get("XLA_FLAGS", "") + " --xla_cpu_multi_thread_eigen=false"
-        ).strip()
+        # PJRT_NPROC / NPROC size XLA's own pool; the Eigen flag alone left that at one
+        # thread per core (before 2026-12-24 the flag set only the latter)
+        os.environ.update(thread_env(1))
     jax.config.update("jax_enable_x64", True)  # the JAX environment's physics in float64
     with exit_on_input_error(parser.prog):
         return _run(args)

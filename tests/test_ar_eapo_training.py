@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import sys
 import zipfile
 from pathlib import Path
@@ -436,6 +437,26 @@ def test_script_refuses_to_overwrite_without_force(short_run, tmp_path, capsys):
         )
         == 0
     )
+
+
+def test_single_thread_gives_xla_one_thread(monkeypatch, tmp_path):
+    """``--single-thread`` sizes XLA's own pool (PJRT_NPROC, NPROC) to one thread, as the
+    leaderboard's workers do, not only Eigen's: with the Eigen flag alone a run still
+    kept one XLA thread per core busy."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import train_ar_eapo
+
+    for var in ("PJRT_NPROC", "NPROC"):
+        monkeypatch.setenv(var, "2")  # restored after the test
+    monkeypatch.setenv("XLA_FLAGS", "--xla_dump_to=/nowhere")
+    monkeypatch.setattr(train_ar_eapo, "_run", lambda args: 0)
+    argv = ["--config", "ar_eapo_pendubot", "--out", str(tmp_path / "run"), "--no-progress"]
+    assert train_ar_eapo.main(argv) == 0
+    assert os.environ["PJRT_NPROC"] == os.environ["NPROC"] == "2"  # without it: untouched
+    assert train_ar_eapo.main([*argv, "--single-thread"]) == 0
+    assert os.environ["PJRT_NPROC"] == os.environ["NPROC"] == "1"
+    flags = os.environ["XLA_FLAGS"].split()
+    assert flags == ["--xla_dump_to=/nowhere", "--xla_cpu_multi_thread_eigen=false"]
 
 
 def test_evaluate_swingup_reports_heights_in_range(short_run):
