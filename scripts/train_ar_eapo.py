@@ -79,8 +79,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--threads must be at least 1, got {args.threads}")
     torch.set_num_threads(args.threads)
     if args.single_thread:  # read when JAX starts its CPU backend, which has not happened yet
-        # PJRT_NPROC / NPROC size XLA's own pool; the Eigen flag alone left that at one
-        # thread per core (before 2026-12-24 the flag set only the latter)
+        # PJRT_NPROC / NPROC size XLA's own pool, the Eigen flag Eigen's. Until 2026-12-24
+        # this option set only the Eigen flag, and XLA's pool kept a thread per core.
         os.environ.update(thread_env(1))
     jax.config.update("jax_enable_x64", True)  # the JAX environment's physics in float64
     with exit_on_input_error(parser.prog):
